@@ -19,6 +19,16 @@ The undamped RK4 scheme is stable for ``omega h < 2 sqrt(2)``; a user step must 
 interpolation of the displacements (from q, q') and of the velocities (from q', q''); the
 accelerations are the derivative of the latter.
 
+Two kernels take the same steps. :func:`_kernel` evaluates the equations of motion four times a
+step and serves every model, the nonlinear one (backlash, contact loss) included. For the linear
+model each RK4 step is an affine map of the state, ``x' = P x + r``, fixed by the mesh terms at
+the step's start, middle and end; a mesh period's maps depend only on which stiffness-table rows
+its pairs use, so a healthy pair has one set of maps for all its mesh periods and a tooth fault
+adds the few mesh periods its tooth is in contact in (:func:`mesh_period_classes`).
+:func:`step_maps` builds them once per run and :func:`_kernel_linear` then takes a step as one
+(2n x 2n) matrix-vector product, several times faster than the direct kernel on the reference
+pair, with the same result to rounding (tests/dynamics/test_step_maps.py).
+
 References
 ----------
 Hairer, E., Norsett, S. P., & Wanner, G. (1993). *Solving Ordinary Differential Equations I*,
@@ -27,6 +37,7 @@ Hairer, E., Norsett, S. P., & Wanner, G. (1993). *Solving Ordinary Differential 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -39,7 +50,10 @@ __all__ = [
     "IntegrationError",
     "Schedule",
     "make_schedule",
+    "mesh_period_classes",
     "mesh_terms",
+    "step_maps",
+    "StepMaps",
     "run_kernel",
     "warmup",
     "STABILITY_LIMIT",
@@ -210,6 +224,28 @@ def _accel(
     return fp
 
 
+@nb.njit(cache=True, nogil=True, inline="always")
+def _hermite(to, ta, h):
+    """Cubic Hermite weights at time ``to`` of the step [ta, ta + h]: of the start and end
+    values and slopes (h00, h10, h01, h11; the slopes' weights without the factor h) and of
+    their time derivatives (d00 .. d11)."""
+    s = (to - ta) / h
+    if s < 0.0:
+        s = 0.0
+    s2 = s * s
+    s3 = s2 * s
+    return (
+        2 * s3 - 3 * s2 + 1,
+        s3 - 2 * s2 + s,
+        -2 * s3 + 3 * s2,
+        s3 - s2,
+        (6 * s2 - 6 * s) / h,
+        (3 * s2 - 4 * s + 1) / h,
+        (-6 * s2 + 6 * s) / h,
+        (3 * s2 - 2 * s) / h,
+    )
+
+
 @nb.njit(cache=True, nogil=True)
 def _kernel(
     x,
@@ -254,14 +290,19 @@ def _kernel(
     out_idx,
     out_stop,
     qmax,
+    first_side,
 ):
     """Integrate ``n_mesh`` mesh periods from mesh count ``mc0``; x = [q, q'] updated in place.
 
+    Dense output goes to rows ``out_idx .. out_stop - 1`` of ``out`` as [q, q', q''], or as
+    [q, q'] when ``out`` has only 2 n columns. The first step starts from the right limit of
+    the mesh terms (``first_side`` 1) or the left (-1: continuing a step that ended there).
     Returns (status, out_idx, time): status 0 ok, 1 non-finite or runaway state at ``time``.
     """
     n = minv.size
     nocc = w.shape[0]
     ns = phi0.size
+    with_acc = out.shape[1] >= 3 * n  # [q, q'] only: the anti-aliased recording
     q = x[:n].copy()
     qd = x[n:].copy()
     force = np.empty(n)
@@ -279,6 +320,7 @@ def _kernel(
     qn = np.empty(n)
     vn = np.empty(n)
     need_start = True
+    side0 = first_side
     for im in range(n_mesh):
         mc = mc0 + im
         mcm = mc % nocc
@@ -291,8 +333,9 @@ def _kernel(
             tb = (base + pa + dp) / omega
             if need_start:
                 k, fa, fbp, fbg = _mesh_eval(
-                    mcm, pa, 1.0, w, m_last, delta, exit_angle, mesh, s_start, rbp, s_pitch, line
+                    mcm, pa, side0, w, m_last, delta, exit_angle, mesh, s_start, rbp, s_pitch, line
                 )
+                side0 = 1.0
                 e, ed = _ste(pa, amp, order, phase, z1, omega)
                 _accel(
                     q,
@@ -475,27 +518,17 @@ def _kernel(
                 to = t_out0 + out_idx * dt_out
                 if to > tb + 1e-9 * h:
                     break
-                s = (to - ta) / h
-                if s < 0.0:
-                    s = 0.0
-                s2 = s * s
-                s3 = s2 * s
-                h00 = 2 * s3 - 3 * s2 + 1
-                h10 = s3 - 2 * s2 + s
-                h01 = -2 * s3 + 3 * s2
-                h11 = s3 - s2
-                d00 = (6 * s2 - 6 * s) / h
-                d10 = (3 * s2 - 4 * s + 1) / h
-                d01 = (-6 * s2 + 6 * s) / h
-                d11 = (3 * s2 - 2 * s) / h
+                h00, h10, h01, h11, d00, d10, d01, d11 = _hermite(to, ta, h)
                 for j in range(n):
                     out[out_idx, j] = h00 * q[j] + h10 * h * qd[j] + h01 * qn[j] + h11 * h * vn[j]
                     out[out_idx, n + j] = (
                         h00 * qd[j] + h10 * h * a0[j] + h01 * vn[j] + h11 * h * ae[j]
                     )
-                    out[out_idx, 2 * n + j] = (
-                        d00 * qd[j] + d10 * h * a0[j] + d01 * vn[j] + d11 * h * ae[j]
-                    )
+                if with_acc:
+                    for j in range(n):
+                        out[out_idx, 2 * n + j] = (
+                            d00 * qd[j] + d10 * h * a0[j] + d01 * vn[j] + d11 * h * ae[j]
+                        )
                 out_idx += 1
             for j in range(n):
                 q[j] = qn[j]
@@ -505,6 +538,241 @@ def _kernel(
         x[j] = q[j]
         x[n + j] = qd[j]
     return 0, out_idx, (mc0 + n_mesh) * mesh / omega
+
+
+@nb.njit(cache=True, nogil=True)
+def _accel_map(
+    k, fa, fbp, fbg, e, ed, minv, kr, kc, kv, cr, cc, cv, f0, ix, rbp, rbg, fric, cm, backlash,
+    phir, ur, rigid, zero, q, qd, force, acc, fmat,
+):  # fmt: skip
+    """The augmented derivative matrix ``fmat`` ((2n+1) x (2n+1)) of the linear model at one
+    set of mesh terms: d[q, q', 1]/dt = fmat [q, q', 1], from :func:`_accel` on the unit states
+    without forcing and on the zero state with it."""
+    n = minv.size
+    n2 = 2 * n
+    for r in range(n2 + 1):
+        for c in range(n2 + 1):
+            fmat[r, c] = 0.0
+    for j in range(n):
+        fmat[j, n + j] = 1.0
+    for j in range(n2 + 1):
+        forced = j == n2
+        for c in range(n):
+            q[c] = 0.0
+            qd[c] = 0.0
+        if j < n:
+            q[j] = 1.0
+        elif j < n2:
+            qd[j - n] = 1.0
+        s0 = 1.0 if forced else 0.0
+        f = f0 if forced else zero
+        _accel(
+            q, qd, k, fa, fbp, fbg, s0 * e, s0 * ed, minv, kr, kc, kv, cr, cc, cv, f, ix, rbp,
+            rbg, fric, cm, backlash, phir, ur, rigid, force, acc,
+        )  # fmt: skip
+        for c in range(n):
+            fmat[n + c, j] = acc[c]
+
+
+@nb.njit(cache=True, nogil=True)
+def _step_maps(
+    mcm, phi0, dphi, brk, omega, mesh, minv, kr, kc, kv, cr, cc, cv, f0, ix, rbp, rbg, fric, cm,
+    backlash, w, m_last, delta, exit_angle, s_start, s_pitch, line, amp, order, phase, z1, phir,
+    ur, rigid, pt, r, at0, c0, ate, ce,
+):  # fmt: skip
+    """The affine maps of the RK4 steps of mesh period ``mcm`` of the linear model.
+
+    Step i takes x = [q, q'] to ``x' = P x + r`` with ``pt[i] = P^T``; the accelerations at its
+    start and end are ``at0[i]^T x + c0[i]`` and ``ate[i]^T x' + ce[i]``. With the augmented
+    derivative matrices F0, Fm, Fb at the start (the right limit after a jump, else the left
+    limit, as :func:`_kernel` continues a step), the middle and the end (left limit), the RK4
+    step is ``I + h/6 (M1 + 2 M2 + 2 M3 + M4)``, M1 = F0, M2 = Fm (I + h/2 M1),
+    M3 = Fm (I + h/2 M2), M4 = Fb (I + h M3): the kernel's step, in matrix form.
+    """
+    n = minv.size
+    n2 = 2 * n
+    na = n2 + 1
+    ns = phi0.size
+    zero = np.zeros(n)
+    q = np.empty(n)
+    qd = np.empty(n)
+    force = np.empty(n)
+    acc = np.empty(n)
+    f_0 = np.empty((na, na))
+    f_m = np.empty((na, na))
+    f_b = np.empty((na, na))
+    m2 = np.empty((na, na))
+    m3 = np.empty((na, na))
+    m4 = np.empty((na, na))
+    for i in range(ns):
+        pa = phi0[i]
+        dp = dphi[i]
+        h = dp / omega
+        side = 1.0 if (i == 0 or brk[i - 1]) else -1.0
+        for f_s, ph, sd in ((f_0, pa, side), (f_m, pa + 0.5 * dp, 0.0), (f_b, pa + dp, -1.0)):
+            k, fa, fbp, fbg = _mesh_eval(
+                mcm, ph, sd, w, m_last, delta, exit_angle, mesh, s_start, rbp, s_pitch, line
+            )
+            e, ed = _ste(ph, amp, order, phase, z1, omega)
+            _accel_map(
+                k, fa, fbp, fbg, e, ed, minv, kr, kc, kv, cr, cc, cv, f0, ix, rbp, rbg, fric,
+                cm, backlash, phir, ur, rigid, zero, q, qd, force, acc, f_s,
+            )  # fmt: skip
+        # M_next = F (I + c M_prev), with M1 = F0
+        for dst, fm, src, cf in ((m2, f_m, f_0, 0.5 * h), (m3, f_m, m2, 0.5 * h), (m4, f_b, m3, h)):
+            for rr in range(na):
+                for c in range(na):
+                    dst[rr, c] = fm[rr, c]
+                for j in range(na):
+                    v = cf * fm[rr, j]
+                    if v != 0.0:
+                        for c in range(na):
+                            dst[rr, c] += v * src[j, c]
+        h6 = h / 6.0
+        for rr in range(n2):
+            for c in range(n2):
+                pt[i, c, rr] = (1.0 if rr == c else 0.0) + h6 * (
+                    f_0[rr, c] + 2.0 * m2[rr, c] + 2.0 * m3[rr, c] + m4[rr, c]
+                )
+            r[i, rr] = h6 * (f_0[rr, n2] + 2.0 * m2[rr, n2] + 2.0 * m3[rr, n2] + m4[rr, n2])
+        for c in range(n):
+            c0[i, c] = f_0[n + c, n2]
+            ce[i, c] = f_b[n + c, n2]
+            for j in range(n2):
+                at0[i, j, c] = f_0[n + c, j]
+                ate[i, j, c] = f_b[n + c, j]
+
+
+@nb.njit(cache=True, nogil=True)
+def _kernel_linear(
+    x, mc0, n_mesh, phi0, dphi, omega, mesh, cls, pt, r, at0, c0, ate, ce, rho, urho, t_out0,
+    dt_out, out, out_idx, out_stop, qmax,
+):  # fmt: skip
+    """:func:`_kernel` for the linear model with the steps' maps (:func:`_step_maps`) of each
+    class of mesh period, ``cls[mesh count % occurrences]``: a matrix-vector product a step,
+    and two more (the accelerations) on the steps with output. The dense output is the
+    kernel's, written out here because a call per step would cost more than the step.
+
+    The rigid-body coordinate ``rho . q`` has no force, so each step moves it by exactly
+    ``h rho . q'``; the rounding of the maps' entries would let it drift, so what a step adds
+    beyond that is taken out along the rigid mode ``urho`` (``rho . urho = 1``; all zero
+    without a rigid mode)."""
+    n2 = x.size
+    n = n2 // 2
+    nocc = cls.size
+    ns = phi0.size
+    with_acc = out.shape[1] >= 3 * n
+    xv = x.copy()
+    xn = np.empty(n2)
+    a0 = np.empty(n)
+    ae = np.empty(n)
+    for im in range(n_mesh):
+        mc = mc0 + im
+        g = cls[mc % nocc]
+        base = mc * mesh
+        for i in range(ns):
+            pa = phi0[i]
+            dp = dphi[i]
+            h = dp / omega
+            tb = (base + pa + dp) / omega
+            p = pt[g, i]
+            for c in range(n2):
+                xn[c] = r[g, i, c]
+            for c in range(n2):
+                xc = xv[c]
+                for j in range(n2):
+                    xn[j] += p[c, j] * xc
+            dq = 0.0
+            dv = 0.0
+            for j in range(n):
+                dq += rho[j] * (xn[j] - xv[j] - h * xv[n + j])
+                dv += rho[j] * (xn[n + j] - xv[n + j])
+            for j in range(n):
+                xn[j] -= dq * urho[j]
+                xn[n + j] -= dv * urho[j]
+            bad = 0.0
+            for j in range(n):
+                bad += abs(xn[j])
+            if not (bad < qmax):
+                return 1, out_idx, tb
+            if out_idx < out_stop and t_out0 + out_idx * dt_out <= tb + 1e-9 * h:
+                u0 = at0[g, i]
+                u1 = ate[g, i]
+                for j in range(n):
+                    a0[j] = c0[g, i, j]
+                    ae[j] = ce[g, i, j]
+                for c in range(n2):
+                    xc = xv[c]
+                    yc = xn[c]
+                    for j in range(n):
+                        a0[j] += u0[c, j] * xc
+                        ae[j] += u1[c, j] * yc
+                ta = (base + pa) / omega
+                while out_idx < out_stop:
+                    to = t_out0 + out_idx * dt_out
+                    if to > tb + 1e-9 * h:
+                        break
+                    h00, h10, h01, h11, d00, d10, d01, d11 = _hermite(to, ta, h)
+                    for j in range(n):
+                        out[out_idx, j] = (
+                            h00 * xv[j] + h10 * h * xv[n + j] + h01 * xn[j] + h11 * h * xn[n + j]
+                        )
+                        out[out_idx, n + j] = (
+                            h00 * xv[n + j] + h10 * h * a0[j] + h01 * xn[n + j] + h11 * h * ae[j]
+                        )
+                    if with_acc:
+                        for j in range(n):
+                            out[out_idx, 2 * n + j] = (
+                                d00 * xv[n + j]
+                                + d10 * h * a0[j]
+                                + d01 * xn[n + j]
+                                + d11 * h * ae[j]
+                            )
+                    out_idx += 1
+            for j in range(n2):
+                xv[j] = xn[j]
+    for j in range(n2):
+        x[j] = xv[j]
+    return 0, out_idx, (mc0 + n_mesh) * mesh / omega
+
+
+@nb.njit(cache=True, nogil=True)
+def _decimate(buf, lo, m, n, factor, gs, gd, c12, out, k0):
+    """Anti-aliased, decimated [q, q', q''] from point samples [q, q'] at ``factor fs``.
+
+    Output ``k0 + k`` (k < m) is the FIR ``h`` applied to the interval averages of the points
+    ``buf[lo + k factor + l]``, l < L: q'' from differences of q', q' from differences of q, and
+    q from the trapezoid of q less the Hermite correction ``dth^2 / 12`` times that q''. The
+    average and difference are folded into the taps, ``gs[l] = (h[l-1] + h[l]) / 2`` (even)
+    and ``gd[l] = (h[l-1] - h[l]) / dth`` (odd), so each pair of mirrored points is read once.
+    """
+    L = gs.size
+    half = L // 2
+    sq = np.empty(n)
+    sv = np.empty(n)
+    sa = np.empty(n)
+    for k in range(m):
+        p0 = lo + k * factor
+        for c in range(n):
+            sq[c] = 0.0
+            sv[c] = 0.0
+            sa[c] = 0.0
+        for j in range(half):
+            a = p0 + j
+            b = p0 + L - 1 - j
+            s = gs[j]
+            d = gd[j]
+            for c in range(n):
+                qa = buf[a, c]
+                qb = buf[b, c]
+                sq[c] += s * (qa + qb)
+                sv[c] += d * (qa - qb)
+                sa[c] += d * (buf[a, n + c] - buf[b, n + c])
+        r = k0 + k
+        for c in range(n):
+            out[r, c] = sq[c] - c12 * sa[c]
+            out[r, n + c] = sv[c]
+            out[r, 2 * n + c] = sa[c]
 
 
 # -- Python side -----------------------------------------------------------------------------
@@ -678,6 +946,103 @@ def kernel_args(model, *, forcing: bool = True, linear: bool = False):
     )
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class StepMaps:
+    """The affine maps of every RK4 step of each distinct mesh period of a linear model.
+
+    A mesh period's steps depend only on the rows of the stiffness table of the pairs in
+    contact during it; mesh periods with the same rows (all of them for a healthy pair; all but
+    the few that a fault's tooth takes part in otherwise) share one set of maps. Integrating
+    with the maps takes one (2n x 2n) matrix-vector product a step instead of four evaluations
+    of the equations of motion, and gives the same steps (:func:`_step_maps`).
+    """
+
+    #: class of each mesh period of the stiffness period
+    cls: np.ndarray
+    #: per class and step: P^T, r, the start and end acceleration maps and their constants
+    pt: np.ndarray
+    r: np.ndarray
+    at0: np.ndarray
+    c0: np.ndarray
+    ate: np.ndarray
+    ce: np.ndarray
+    #: rigid-body coordinate rho . q and its mode (rho . urho = 1); zeros without one
+    rho: np.ndarray
+    urho: np.ndarray
+
+    @property
+    def classes(self) -> int:
+        return int(self.pt.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in (self.pt, self.r, self.at0, self.c0, self.ate, self.ce))
+
+
+#: Largest number of distinct mesh periods for which step maps are built.
+MAX_MAP_CLASSES = 64
+
+
+def mesh_period_classes(model) -> tuple[np.ndarray, np.ndarray]:
+    """Class of each mesh period of the stiffness period (by the table rows of the pairs in
+    contact during it), and one mesh period of each class."""
+    mesh = model.mesh
+    w = mesh.windows
+    nocc = w.shape[0]
+    _, row = np.unique(w, axis=0, return_inverse=True)
+    row = np.asarray(row).ravel()
+    depth = [d for d in range(int(mesh.exit_angle / mesh.mesh_angle) + 2)]
+    depth = [d for d in depth if d * mesh.mesh_angle < mesh.exit_angle]
+    mc = np.arange(nocc)
+    keys = np.stack([row[(mc - d) % nocc] for d in depth], axis=1)
+    _, first, cls = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    return np.asarray(cls, dtype=np.int64).ravel(), np.asarray(first, dtype=np.int64)
+
+
+def step_maps(model, schedule: Schedule, args=None) -> StepMaps | None:
+    """The :class:`StepMaps` of the model (``None`` for a nonlinear one, with backlash, or when
+    it has more than :data:`MAX_MAP_CLASSES` distinct mesh periods)."""
+    if args is None:
+        args = kernel_args(model)
+    if args[13] >= 0.0:  # backlash: the mesh force is not linear in the state
+        return None
+    cls, first = mesh_period_classes(model)
+    if first.size > MAX_MAP_CLASSES:
+        return None
+    n = model.n
+    ns = schedule.steps_per_mesh
+    g = first.size
+    pt = np.empty((g, ns, 2 * n, 2 * n))
+    r = np.empty((g, ns, 2 * n))
+    at0 = np.empty((g, ns, 2 * n, n))
+    c0 = np.empty((g, ns, n))
+    ate = np.empty((g, ns, 2 * n, n))
+    ce = np.empty((g, ns, n))
+    for j, mcm in enumerate(first):
+        _step_maps(
+            int(mcm),
+            schedule.phi0,
+            schedule.dphi,
+            schedule.brk,
+            model.omega,
+            model.mesh.mesh_angle,
+            *args,
+            pt[j],
+            r[j],
+            at0[j],
+            c0[j],
+            ate[j],
+            ce[j],
+        )
+    if model.rigid_mode is not None:
+        phi = model.rigid_mode.astype(float)
+        rho = model.mass @ phi
+        urho = phi / float(phi @ rho)
+    else:
+        rho = urho = np.zeros(n)
+    return StepMaps(cls, pt, r, at0, c0, ate, ce, rho, urho)
+
+
 def run_kernel(
     model,
     schedule: Schedule,
@@ -686,6 +1051,7 @@ def run_kernel(
     n_mesh: int,
     *,
     args=None,
+    maps: StepMaps | None = None,
     out: np.ndarray | None = None,
     t_out0: float = 0.0,
     dt_out: float = 1.0,
@@ -694,32 +1060,59 @@ def run_kernel(
 ):
     """Integrate ``n_mesh`` mesh periods from mesh count ``mc0``; ``x`` is updated in place.
 
-    Returns ``(out_idx, t_end)``; raises :class:`IntegrationError` on a non-finite state.
+    With ``maps`` (:func:`step_maps` of the same model, schedule and ``args``) the linear
+    kernel takes the steps. Returns ``(out_idx, t_end)``; raises :class:`IntegrationError` on a
+    non-finite state.
     """
     if args is None:
         args = kernel_args(model)
     if out is None:
         out = np.zeros((1, 3 * model.n))
         out_stop = 0
-    status, out_idx, t = _kernel(
-        x,
-        int(mc0),
-        int(n_mesh),
-        schedule.phi0,
-        schedule.dphi,
-        schedule.brk,
-        model.omega,
-        model.mesh.mesh_angle,
-        *args[:14],
-        *args[14:21],
-        *args[21:],
-        float(t_out0),
-        float(dt_out),
-        out,
-        int(out_idx),
-        int(out_stop),
-        1.0,
-    )
+    if maps is not None:
+        status, out_idx, t = _kernel_linear(
+            x,
+            int(mc0),
+            int(n_mesh),
+            schedule.phi0,
+            schedule.dphi,
+            model.omega,
+            model.mesh.mesh_angle,
+            maps.cls,
+            maps.pt,
+            maps.r,
+            maps.at0,
+            maps.c0,
+            maps.ate,
+            maps.ce,
+            maps.rho,
+            maps.urho,
+            float(t_out0),
+            float(dt_out),
+            out,
+            int(out_idx),
+            int(out_stop),
+            1.0,
+        )
+    else:
+        status, out_idx, t = _kernel(
+            x,
+            int(mc0),
+            int(n_mesh),
+            schedule.phi0,
+            schedule.dphi,
+            schedule.brk,
+            model.omega,
+            model.mesh.mesh_angle,
+            *args,
+            float(t_out0),
+            float(dt_out),
+            out,
+            int(out_idx),
+            int(out_stop),
+            1.0,
+            1.0,
+        )
     if status != 0:
         wh = schedule.omega_max * schedule.max_step
         raise IntegrationError(

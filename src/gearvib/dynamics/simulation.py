@@ -35,10 +35,13 @@ from ..geometry import GearPair
 from .integrate import (
     DEFAULT_STEP_FACTOR,
     IntegrationError,
+    _decimate,
     kernel_args,
     make_schedule,
+    mesh_period_classes,
     mesh_terms,
     run_kernel,
+    step_maps,
 )
 from .model import DynamicModel, DynamicParameters, build_model
 
@@ -352,22 +355,29 @@ def _fir(factor: int) -> np.ndarray:
     return h / h.sum()
 
 
-def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks):
+def _fir_taps(factor: int, dth: float) -> tuple[np.ndarray, np.ndarray]:
+    """The FIR folded with the interval averages: even taps ``gs`` (on the trapezoid) and odd
+    taps ``gd`` (on the difference over ``dth``), over ``2 FIR_HALF factor + 2`` points."""
+    h = np.concatenate([[0.0], _fir(factor), [0.0]])
+    return 0.5 * (h[:-1] + h[1:]), (h[:-1] - h[1:]) / dth
+
+
+def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None):
     """Integrate from mesh count ``mc_start`` and return the anti-aliased q, q', q'' at
     ``t_out0 + k / fs`` (k < n_out). ``marks`` are mesh counts where the state is kept.
 
-    Point samples at ``factor fs`` bound intervals whose averages are exact for q'' (a velocity
-    difference) and q' (a displacement difference) and fourth-order for q (Hermite); the
-    averages are filtered by a zero-phase FIR and decimated (as ``scipy.signal.resample_poly``).
+    Point samples of q and q' at ``factor fs`` bound intervals whose averages are exact for q''
+    (a velocity difference) and q' (a displacement difference) and fourth-order for q
+    (Hermite); the averages are filtered by a zero-phase FIR and decimated (as
+    ``scipy.signal.resample_poly``), in one compiled pass (:func:`~.integrate._decimate`).
     """
-    from scipy.signal import upfirdn
-
     n = model.n
     t_mesh = model.mesh.mesh_angle / model.omega
     point = factor == 1  # plain point samples, no filter
-    h = np.ones(1) if point else _fir(factor)
-    half = (h.size - 1) // 2
     dth = 1.0 / (factor * fs)
+    if not point:
+        gs, gd = _fir_taps(factor, dth)
+    half = 0 if point else FIR_HALF * factor
     tp0 = t_out0 if point else t_out0 - (half + 0.5) * dth  # point j at tp0 + j dth
     n_pts = n_out if point else (n_out - 1) * factor + 2 * half + 2
     if tp0 < mc_start * t_mesh - 1e-12 * t_mesh:  # pragma: no cover - guarded by the caller
@@ -383,8 +393,9 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks):
             *range(mc_start, mc_end, block),
         }
     )
+    cols = 3 * n if point else 2 * n
     cap = math.ceil(block * t_mesh / dth) + 2 * half + 8
-    buf = np.empty((cap + 2 * factor, 3 * n))
+    buf = np.empty((cap + 2 * factor, cols))
     out = np.empty((n_out, 3 * n))
     states = {}
     g0 = 0  # global index of buf[0]
@@ -395,7 +406,7 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks):
             states[a] = x.copy()
         need = math.ceil((b - a) * t_mesh / dth) + 2
         if filled + need > buf.shape[0]:
-            buf = np.concatenate([buf[:filled], np.empty((need + cap, 3 * n))])
+            buf = np.concatenate([buf[:filled], np.empty((need + cap, cols))])
         filled, _ = run_kernel(
             model,
             sched,
@@ -403,6 +414,7 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks):
             a,
             b - a,
             args=args,
+            maps=maps,
             out=buf,
             t_out0=tp0 + g0 * dth,
             dt_out=dth,
@@ -416,25 +428,11 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks):
             continue
         k_max = min(n_out - 1, (avail - 2 * half - 2) // factor)
         if k_max >= k_done:
-            lo = k_done * factor - g0
-            hi = k_max * factor + 2 * half + 2 - g0
-            p = buf[lo:hi]
-            q, v = p[:, :n], p[:, n : 2 * n]
-            # interval averages of q (Hermite), q' and q'' from the point samples, in place
-            boxes = np.empty((p.shape[0] - 1, 3 * n))
-            bq, bv, ba = boxes[:, :n], boxes[:, n : 2 * n], boxes[:, 2 * n :]
-            np.subtract(q[1:], q[:-1], out=bv)
-            np.subtract(v[1:], v[:-1], out=ba)
-            np.add(q[:-1], q[1:], out=bq)
-            bq *= 0.5
-            bq -= (dth / 12.0) * ba
-            bv *= 1.0 / dth
-            ba *= 1.0 / dth
-            y = upfirdn(h, boxes, up=1, down=factor, axis=0)
-            # output k needs boxes k f .. k f + 2 half: full-overlap rows of the convolution
-            first = (2 * half) // factor
+            # output k needs the points k f .. k f + 2 half + 1
             m = k_max - k_done + 1
-            out[k_done : k_max + 1] = y[first : first + m]
+            _decimate(
+                buf, k_done * factor - g0, m, n, factor, gs, gd, dth * dth / 12.0, out, k_done
+            )
             k_done = k_max + 1
             keep = k_done * factor - g0
             rest = filled - keep
@@ -446,6 +444,26 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks):
     if k_done != n_out:  # pragma: no cover - guarded by mc_end
         raise GearvibError(f"internal: {k_done} of {n_out} samples written")
     return out, states
+
+
+#: Integrate linear models with the precomputed maps of their steps
+#: (:class:`~gearvib.dynamics.integrate.StepMaps`) when that is cheaper; False: always the
+#: direct kernel (the baseline of ``benchmarks/bench_dynamics.py``).
+USE_STEP_MAPS = True
+#: Mesh periods of integration that one class of step maps must serve to be worth building
+#: (building a class costs about 25 mesh periods of the direct kernel and each mesh period
+#: with maps about a fifth of one without).
+MAPS_BREAK_EVEN = 40
+
+
+def _maps_for(model, sched, args, n_periods: int):
+    """The step maps for a run of ``n_periods`` mesh periods, when linear and worth it."""
+    if not USE_STEP_MAPS or args[13] >= 0.0:
+        return None
+    classes = int(mesh_period_classes(model)[1].size)
+    if n_periods < MAPS_BREAK_EVEN * classes:
+        return None
+    return step_maps(model, sched, args)
 
 
 def _run(
@@ -527,14 +545,18 @@ def _run(
         else:
             mc_rec += nocc * math.ceil((mc0 + margin - mc_rec) / nocc)
     mc_start = mc_rec - margin
+    n_rec = math.ceil((n_out / fs + 2 * margin * t_mesh) / t_mesh) + 2
+    maps = _maps_for(model, sched, args, mc_start - mc0 + n_rec)
     if mc_start - mc0 > 0:
-        run_kernel(model, sched, x, mc0, mc_start - mc0, args=args)
+        run_kernel(model, sched, x, mc0, mc_start - mc0, args=args, maps=maps)
     settling_time = max(mc_rec - settled_from, 0) * t_mesh
     out = np.empty((n_out, 3 * n))
     t_out0 = mc_rec * t_mesh
     dt = 1.0 / fs
     marks = (mc_rec, mc_rec + nocc)
-    out, states = _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks)
+    out, states = _record(
+        model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=maps
+    )
     x_start = states.get(mc_rec)
     x_period = states.get(mc_rec + nocc)
     q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
@@ -611,6 +633,7 @@ def _run(
         "omega_h": sched.omega_max * sched.max_step,
         "start": start if isinstance(start, str) else "given",
         "antialias": f"{factor}x box average + FIR" if antialias else "none (point samples)",
+        "kernel": "direct" if maps is None else f"step maps ({maps.classes} mesh-period classes)",
         "settling_time": settling_time,
         "periodicity_error": periodicity,
         "stiffness_period": t_period,

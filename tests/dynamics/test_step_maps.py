@@ -1,0 +1,149 @@
+"""The linear kernel's step maps and the fused anti-aliasing filter against their references.
+
+The step maps (:func:`gearvib.dynamics.integrate.step_maps`) are the direct RK4 kernel's steps
+written as matrices; the fused filter (:func:`gearvib.dynamics.integrate._decimate`) is the
+interval averages followed by ``scipy.signal.upfirdn``. Both must reproduce their reference to
+rounding, on every signal and with every model option that stays linear.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gearvib.dynamics import Housing, StaticTransmissionError, build_model, simulate
+from gearvib.dynamics import simulation as sim
+from gearvib.dynamics.integrate import _decimate, make_schedule, mesh_period_classes, step_maps
+
+CASES = {
+    "healthy": {},
+    "no friction": {"friction": 0.0},
+    "transmission error": {"transmission_error": StaticTransmissionError((1e-6, 3e-7))},
+    "housing": {"housing": Housing(mass=4.0, stiffness=2e8, damping=1e3)},
+    "slow, light": {"speed_rpm": 900.0, "torque": 2.0},
+}
+
+
+def _both(monkeypatch, **kw):
+    monkeypatch.setattr(sim, "MAPS_BREAK_EVEN", 0)
+    monkeypatch.setattr(sim, "USE_STEP_MAPS", False)
+    direct = simulate(**kw)
+    monkeypatch.setattr(sim, "USE_STEP_MAPS", True)
+    maps = simulate(**kw)
+    return direct, maps
+
+
+def _assert_same(direct, maps, rtol=1e-9):
+    assert direct.metadata["kernel"] == "direct"
+    assert maps.metadata["kernel"].startswith("step maps")
+    for name in ("dte", "mesh_force", "mesh_deflection", "velocity", "acceleration"):
+        a = np.asarray(getattr(direct, name))
+        b = np.asarray(getattr(maps, name))
+        scale = np.ptp(a, axis=0)
+        assert np.all(np.abs(b - a) <= rtol * np.maximum(scale, 1e-300)), name
+    np.testing.assert_array_equal(direct.contact_loss, maps.contact_loss)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_step_maps_reproduce_the_direct_kernel(monkeypatch, pair, healthy, case):
+    kw = {"speed_rpm": 1800.0, "torque": 20.0, **CASES[case]}
+    direct, maps = _both(monkeypatch, pair=pair, mesh=healthy, duration=0.07, **kw)
+    _assert_same(direct, maps)
+    assert maps.metadata["kernel"] == "step maps (1 mesh-period classes)"
+
+
+@pytest.mark.parametrize("which", ["cracked", "pitted"])
+def test_step_maps_reproduce_the_direct_kernel_with_a_fault(monkeypatch, pair, which, request):
+    ms = request.getfixturevalue(which)
+    direct, maps = _both(monkeypatch, pair=pair, mesh=ms, duration=0.07)
+    _assert_same(direct, maps)
+    # the settling and the periodicity check run through the maps too
+    assert maps.settling_time == direct.settling_time > 0
+    assert maps.periodicity_error < 1e-5
+
+
+def test_point_samples_and_explicit_start_through_the_maps(monkeypatch, pair, healthy):
+    m = build_model(pair, healthy)
+    x0 = np.concatenate([m.static_deflection(0.0), np.zeros(m.n)])
+    direct, maps = _both(monkeypatch, pair=pair, mesh=healthy, duration=0.05, start=x0)
+    assert direct.metadata["antialias"].startswith("none")
+    _assert_same(direct, maps)
+
+
+def test_mesh_period_classes(pair, healthy, cracked):
+    cls, first = mesh_period_classes(build_model(pair, healthy))
+    assert first.size == 1 and np.all(cls == 0)
+    # a reduced tooth is in contact during two mesh periods (contact ratio between 1 and 2):
+    # entering, leaving, and the healthy rest
+    model = build_model(pair, cracked)
+    cls, first = mesh_period_classes(model)
+    assert first.size == 3
+    assert np.bincount(cls).tolist().count(1) == 2
+    assert 1 < model.mesh.exit_angle / model.mesh.mesh_angle < 2
+
+
+def test_no_step_maps_for_the_nonlinear_model(pair, healthy):
+    model = build_model(pair, healthy, parameters=sim.DynamicParameters(backlash=1e-5))
+    assert step_maps(model, make_schedule(model)) is None
+    r = simulate(pair, mesh=healthy, duration=0.1, backlash=1e-5)
+    assert r.metadata["kernel"] == "direct"
+
+
+def test_short_runs_skip_building_the_maps(pair, healthy):
+    assert simulate(pair, mesh=healthy, duration=0.04).metadata["kernel"] == "direct"
+    assert simulate(pair, mesh=healthy, duration=0.1).metadata["kernel"].startswith("step maps")
+
+
+def test_step_maps_rows_are_the_kernel_steps(pair, healthy):
+    """One step of the maps from a random state equals one direct step of the kernel."""
+    from gearvib.dynamics.integrate import kernel_args, run_kernel
+
+    model = build_model(pair, healthy)
+    sched = make_schedule(model)
+    args = kernel_args(model)
+    maps = step_maps(model, sched, args)
+    rng = np.random.default_rng(1)
+    x = np.concatenate([model.static_deflection(0.0), np.zeros(model.n)])
+    x = x * (1 + 0.1 * rng.standard_normal(x.size))
+    xd = x.copy()
+    run_kernel(model, sched, xd, 0, 1, args=args)
+    xm = x.copy()
+    for i in range(sched.steps_per_mesh):
+        xm = maps.pt[0, i].T @ xm + maps.r[0, i]
+    scale = np.abs(xd) + 1e-300
+    # the rigid-body coordinate is left alone here (the kernel removes its rounding drift)
+    v = model.loa_vector
+    assert abs(v @ (xm[: model.n] - xd[: model.n])) < 1e-12 * abs(v @ xd[: model.n])
+    elastic = np.array([d not in ("theta_p", "theta_g") for d in model.dofs] * 2)
+    assert np.all(np.abs(xm - xd)[elastic] < 1e-10 * scale[elastic])
+
+
+def test_fused_filter_equals_averages_then_upfirdn():
+    from scipy.signal import upfirdn
+
+    rng = np.random.default_rng(3)
+    n, factor, m = 5, sim.OVERSAMPLE, 40
+    dth = 1.0 / (factor * 51_200.0)
+    half = sim.FIR_HALF * factor
+    pts = (m - 1) * factor + 2 * half + 2
+    buf = rng.standard_normal((pts + 7, 2 * n))
+    lo = 3
+    p = buf[lo : lo + pts]
+    q, v = p[:, :n], p[:, n:]
+    boxes = np.hstack(
+        [
+            0.5 * (q[1:] + q[:-1]) - dth / 12 * (v[1:] - v[:-1]),
+            (q[1:] - q[:-1]) / dth,
+            (v[1:] - v[:-1]) / dth,
+        ]
+    )
+    h = sim._fir(factor)
+    y = upfirdn(h, boxes, up=1, down=factor, axis=0)
+    first = (2 * half) // factor
+    ref = y[first : first + m]
+    gs, gd = sim._fir_taps(factor, dth)
+    out = np.full((m + 2, 3 * n), np.nan)
+    _decimate(buf, lo, m, n, factor, gs, gd, dth * dth / 12.0, out, 1)
+    assert np.all(np.isnan(out[0])) and np.all(np.isnan(out[-1]))
+    err = np.abs(out[1:-1] - ref).max(axis=0) / np.abs(ref).max(axis=0)
+    assert err.max() < 1e-12, err
