@@ -12,10 +12,12 @@ Measured in the same run, on the reference pair at 1800 rpm and 20 N m:
 * speed: one simulated second on one core after warm-up (best of ``REPEATS``), healthy and
   cracked, with the default anti-aliased recording and with point samples (``antialias=False``,
   what solve_ivp gives, used for the speed-up); the mesh stiffness is precomputed (it has its own
-  benchmark) and timed apart;
+  benchmark) and timed apart. Also with the direct kernel alone (no step maps,
+  ``gearvib.dynamics.simulation.USE_STEP_MAPS = False``), the earlier default, same run;
 * baseline: solve_ivp RK45 at the loosest rtol (of 1e-3 ... 1e-7) that reaches 1e-3 of the
   peak-to-peak DTE against the same reference, time per simulated second;
-* batch: ``simulate_batch`` on all cores, 1 s cases, simulated seconds per wall-clock second;
+* batch: ``simulate_batch`` on all cores, 1 s cases, simulated seconds per wall-clock second
+  (and with the direct kernel alone);
 * JIT: first call in a fresh process with an empty numba cache (compile), and again with the
   cache filled (load), each in a subprocess.
 """
@@ -41,6 +43,7 @@ from _record import record  # noqa: E402
 
 import gearvib as gv  # noqa: E402
 from gearvib.dynamics import simulate, simulate_batch, warmup  # noqa: E402
+from gearvib.dynamics import simulation as sim  # noqa: E402
 from gearvib.dynamics.integrate import solve_ivp_reference  # noqa: E402
 
 REPEATS = 5
@@ -114,15 +117,23 @@ def main() -> None:
 
     # default recording (anti-aliased: low-pass and decimation) and point samples, which is what
     # solve_ivp gives: the speed-up over RK45 compares like with like
-    speed, speed_points = {}, {}
+    speed, speed_points, speed_direct, kernels = {}, {}, {}, {}
     for name, ms in cases.items():
-        for target, kw in ((speed, {}), (speed_points, {"antialias": False})):
+        for target, kw, maps in (
+            (speed, {}, True),
+            (speed_points, {"antialias": False}, True),
+            (speed_direct, {}, False),
+        ):
+            sim.USE_STEP_MAPS = maps
             times = []
             for _ in range(REPEATS):
                 t0 = time.perf_counter()
-                simulate(pair, mesh=ms, duration=1.0, **kw)
+                r = simulate(pair, mesh=ms, duration=1.0, **kw)
                 times.append(time.perf_counter() - t0)
             target[name] = min(times)
+            if target is speed:
+                kernels[name] = r.metadata["kernel"]
+        sim.USE_STEP_MAPS = True
 
     accuracy = {}
     for name, ms in cases.items():
@@ -179,6 +190,14 @@ def main() -> None:
         simulate_batch(batch_cases, pair=pair, duration=1.0, workers=cores_all, antialias=False)
         runs.append(time.perf_counter() - t0)
     batch_points = len(batch_cases) / min(runs)
+    sim.USE_STEP_MAPS = False
+    runs = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        simulate_batch(batch_cases, pair=pair, duration=1.0, workers=cores_all)
+        runs.append(time.perf_counter() - t0)
+    batch_direct = len(batch_cases) / min(runs)
+    sim.USE_STEP_MAPS = True
 
     parallelism = _machine_parallelism(os.cpu_count() or 1)
     meta = simulate(pair, mesh=healthy, duration=1.0).metadata
@@ -195,11 +214,14 @@ def main() -> None:
     data = {
         "speed_s_per_simulated_s": speed,
         "speed_point_samples_s_per_simulated_s": speed_points,
+        "speed_direct_kernel_s_per_simulated_s": speed_direct,
+        "kernel": kernels,
         "mesh_stiffness_s": {"healthy": t_mesh_h, "crack 1.5 mm": t_mesh_c},
         "accuracy": accuracy,
         "speedup_vs_rk45": speedups,
         "batch_simulated_s_per_s": batch,
         "batch_point_samples_simulated_s_per_s": batch_points,
+        "batch_direct_kernel_simulated_s_per_s": batch_direct,
         "machine_parallel_speedup": parallelism,
         "jit": jit,
         "step": {
@@ -210,6 +232,7 @@ def main() -> None:
     }
     rows = "\n".join(
         f"| {n} | {speed[n] * 1e3:.0f} ms | {speed_points[n] * 1e3:.0f} ms | "
+        f"{speed_direct[n] * 1e3:.0f} ms | "
         f"{accuracy[n]['error']:.1e} | "
         + (
             f"{accuracy[n]['rk45']['time_per_s']:.2f} s (rtol {accuracy[n]['rk45']['rtol']:g}, "
@@ -227,16 +250,19 @@ warm-up (best of {REPEATS}: the median moves with other jobs on a shared machine
 {t_mesh_c * 1e3:.0f} ms cracked). Error: max |DTE - DTE_ref| / peak-to-peak, against DOP853 at
 rtol 1e-10 (atol scaled per component) over {ACCURACY_SPAN:g} s, same model. Baseline: solve_ivp
 RK45 at the loosest rtol reaching 1e-3, restarted at the stiffness jumps, same run.
+Kernel: {kernels["healthy"]} healthy, {kernels["crack 1.5 mm"]} cracked; "direct kernel": the
+same steps without the step maps (four evaluations of the equations of motion a step).
 
-| case | gearvib (1 s), default recording | point samples | error | RK45 per simulated s | speed-up (point samples) |
-|---|---|---|---|---|---|
+| case | gearvib (1 s), default recording | point samples | direct kernel, default recording | error | RK45 per simulated s | speed-up (point samples) |
+|---|---|---|---|---|---|---|
 {rows}
 
 Step: omega_max h = {meta["omega_h"]:.2f} (highest mode {meta["highest_frequency"]:.0f} Hz),
 {meta["steps_per_mesh"]} steps per mesh period, h = {meta["step_min"] * 1e6:.2f} to
 {meta["step_max"] * 1e6:.2f} us. Batch (`simulate_batch`, 8 cases of 1 s):
 {batch[1]:.1f} simulated s per s on 1 core, {batch[cores]:.1f} on {cores} cores ({batch_points:.1f} on {cores}
-cores with point samples, `antialias=False`; a trivial GIL-free
+cores with point samples, `antialias=False`; {batch_direct:.1f} on {cores} cores with the direct
+kernel alone; a trivial GIL-free
 numba loop on {cores} threads ran {parallelism:.2f}x faster than on one in the same run: the other
 developers' jobs share the cores).
 JIT: {jit["compile_s"]:.1f} s to compile in a fresh process, {jit["cached_load_s"]:.2f} s

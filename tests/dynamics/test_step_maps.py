@@ -49,7 +49,7 @@ def test_step_maps_reproduce_the_direct_kernel(monkeypatch, pair, healthy, case)
     kw = {"speed_rpm": 1800.0, "torque": 20.0, **CASES[case]}
     direct, maps = _both(monkeypatch, pair=pair, mesh=healthy, duration=0.07, **kw)
     _assert_same(direct, maps)
-    assert maps.metadata["kernel"] == "step maps (1 mesh-period classes)"
+    assert maps.metadata["kernel"] == "step maps (1 distinct mesh period)"
 
 
 @pytest.mark.parametrize("which", ["cracked", "pitted"])

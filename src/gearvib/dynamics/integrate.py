@@ -1178,9 +1178,18 @@ def warmup() -> float:
         ms = mesh_stiffness(pair, points_per_mesh=8)
     model = build_model(pair, ms)
     sched = make_schedule(model)
-    x = np.zeros(2 * model.n)
-    out = np.zeros((4, 3 * model.n))
-    run_kernel(model, sched, x, 0, 1, out=out, t_out0=0.0, dt_out=1e-5, out_stop=4)
+    args = kernel_args(model)
+    maps = step_maps(model, sched, args)
+    for m in (None, maps):
+        for cols in (2, 3):  # anti-aliased [q, q'] and point samples [q, q', q'']
+            x = np.zeros(2 * model.n)
+            out = np.zeros((4, cols * model.n))
+            run_kernel(model, sched, x, 0, 1, args=args, maps=m, out=out, dt_out=1e-5, out_stop=4)
+    from .simulation import OVERSAMPLE, _fir_taps
+
+    gs, gd = _fir_taps(OVERSAMPLE, 1e-6)
+    buf = np.zeros((gs.size + OVERSAMPLE, 2 * model.n))
+    _decimate(buf, 0, 1, model.n, OVERSAMPLE, gs, gd, 1e-13, np.zeros((1, 3 * model.n)), 0)
     mesh_terms(model, np.array([0.0, 0.1]))
     return time.perf_counter() - t0
 

@@ -633,7 +633,9 @@ def _run(
         "omega_h": sched.omega_max * sched.max_step,
         "start": start if isinstance(start, str) else "given",
         "antialias": f"{factor}x box average + FIR" if antialias else "none (point samples)",
-        "kernel": "direct" if maps is None else f"step maps ({maps.classes} mesh-period classes)",
+        "kernel": "direct"
+        if maps is None
+        else f"step maps ({maps.classes} distinct mesh period{'s' if maps.classes > 1 else ''})",
         "settling_time": settling_time,
         "periodicity_error": periodicity,
         "stiffness_period": t_period,
