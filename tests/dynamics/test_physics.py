@@ -210,7 +210,7 @@ def test_recording_is_anti_aliased(pair, healthy):
     """The stiffness jumps put broadband content above fs / 2 into the accelerations; point
     samples at 51.2 kHz fold harmonic 74 of the 690 Hz mesh frequency to 51200 - 74 x 690 =
     140 Hz, a line 40 times the mesh line in the pinion acceleration of a healthy pair. The
-    default recording (box averages at 4 fs, FIR, decimation) keeps it below 1e-3, and leaves
+    default recording (interval averages at 4 fs, two half-band stages) keeps it below 1e-3, and leaves
     in-band lines those of a recording at 8 fs (point samples at fs get even the mesh line of
     the acceleration wrong by tens of per cent)."""
     kw = {"mesh": healthy, "duration": 0.2}
@@ -228,3 +228,25 @@ def test_recording_is_anti_aliased(pair, healthy):
             ), name
     assert abs(_amp_at(pts, "acc_y_p", 690.0) / _amp_at(aa, "acc_y_p", 690.0) - 1) > 0.2
     assert np.max(np.abs(aa.dte - pts.dte)) < 0.05 * np.ptp(pts.dte)
+
+
+def test_recording_is_clean_up_to_0_45_fs(pair, healthy):
+    """Like a measurement system's decimation filter: over one second of the healthy pair (690
+    mesh periods, 51,200 samples: every line falls on a bin) the lines that are not mesh
+    harmonics, folded from above fs / 2, stay below 3e-3 of the largest harmonic up to
+    0.45 fs in every acceleration (the single-stage filter it replaced let 1.7e-2 through at
+    22.9 kHz, and only reached full attenuation at 0.7 fs), and the mesh harmonics up to
+    0.43 fs match a recording at 8 fs within the interval averaging's droop (2 %)."""
+    r = simulate(pair, mesh=healthy, duration=1.0)
+    fine = simulate(pair, mesh=healthy, duration=1.0, fs=8 * 51_200)
+    f = np.arange(r.time.size // 2 + 1)  # 1 Hz bins
+    harmonic = f % 690 == 0
+    band = f < 0.45 * r.fs
+    for j, dof in enumerate(r.dofs):
+        amp = np.abs(np.fft.rfft(r.acceleration[:, j]))
+        top = amp[harmonic].max()
+        assert amp[band & ~harmonic].max() < 3e-3 * top, dof
+        ref = np.abs(np.fft.rfft(fine.acceleration[:, j]))[: f.size] / 8
+        big = harmonic & (f < 0.43 * r.fs) & (amp > 1e-2 * top)
+        ratio = amp[big] / ref[big]
+        assert np.all((ratio > 0.975) & (ratio < 1.005)), (dof, ratio.min(), ratio.max())

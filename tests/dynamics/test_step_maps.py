@@ -118,14 +118,14 @@ def test_step_maps_rows_are_the_kernel_steps(pair, healthy):
     assert np.all(np.abs(xm - xd)[elastic] < 1e-10 * scale[elastic])
 
 
-def test_fused_filter_equals_averages_then_upfirdn():
+def test_fused_filter_equals_averages_then_two_upfirdn_stages():
     from scipy.signal import upfirdn
 
     rng = np.random.default_rng(3)
-    n, factor, m = 5, sim.OVERSAMPLE, 40
-    dth = 1.0 / (factor * 51_200.0)
-    half = sim.FIR_HALF * factor
-    pts = (m - 1) * factor + 2 * half + 2
+    n, m = 5, 40
+    dth = 1.0 / (sim.OVERSAMPLE * 51_200.0)
+    half = sim._filter_half()
+    pts = (m - 1) * sim.OVERSAMPLE + 2 * half + 2
     buf = rng.standard_normal((pts + 7, 2 * n))
     lo = 3
     p = buf[lo : lo + pts]
@@ -137,13 +137,28 @@ def test_fused_filter_equals_averages_then_upfirdn():
             (v[1:] - v[:-1]) / dth,
         ]
     )
-    h = sim._fir(factor)
-    y = upfirdn(h, boxes, up=1, down=factor, axis=0)
-    first = (2 * half) // factor
-    ref = y[first : first + m]
-    gs, gd = sim._fir_taps(factor, dth)
+    h1, h2 = sim._halfbands()
+    # full-overlap rows of each stage: y[i] = sum_j h[j] x[2 i + j] (h symmetric)
+    mid = upfirdn(h1, boxes, up=1, down=2, axis=0)[(h1.size - 1) // 2 :]
+    mid = mid[: (boxes.shape[0] - h1.size) // 2 + 1]
+    ref = upfirdn(h2, mid, up=1, down=2, axis=0)[(h2.size - 1) // 2 :][:m]
     out = np.full((m + 2, 3 * n), np.nan)
-    _decimate(buf, lo, m, n, factor, gs, gd, dth * dth / 12.0, out, 1)
+    _decimate(buf, lo, m, n, dth, h1, h2, out, 1)
     assert np.all(np.isnan(out[0])) and np.all(np.isnan(out[-1]))
     err = np.abs(out[1:-1] - ref).max(axis=0) / np.abs(ref).max(axis=0)
     assert err.max() < 1e-12, err
+
+
+def test_halfband_stages_meet_their_specification():
+    from scipy.signal import freqz
+
+    h1, h2 = sim._halfbands()
+    for h, rate, passband, stopband in ((h1, 4, 0.55, 1.45), (h2, 2, 0.45, 0.55)):
+        f, resp = freqz(h, worN=1 << 14, fs=rate)  # frequencies in units of fs
+        gain = np.abs(resp)
+        assert np.all(np.abs(gain[f <= passband] - 1) < 1e-4)
+        assert 20 * np.log10(gain[f >= stopband].max()) < -sim.STOPBAND_DB + 1
+        c = (h.size - 1) // 2
+        even = np.abs(np.arange(h.size) - c) % 2 == 0
+        even[c] = False
+        assert np.all(h[even] == 0) and h[c] != 0

@@ -737,42 +737,51 @@ def _kernel_linear(
 
 
 @nb.njit(cache=True, nogil=True)
-def _decimate(buf, lo, m, n, factor, gs, gd, c12, out, k0):
-    """Anti-aliased, decimated [q, q', q''] from point samples [q, q'] at ``factor fs``.
+def _decimate(buf, lo, m, n, dth, h1, h2, out, k0):
+    """Anti-aliased, decimated [q, q', q''] from point samples [q, q'] at 4 fs.
 
-    Output ``k0 + k`` (k < m) is the FIR ``h`` applied to the interval averages of the points
-    ``buf[lo + k factor + l]``, l < L: q'' from differences of q', q' from differences of q, and
-    q from the trapezoid of q less the Hermite correction ``dth^2 / 12`` times that q''. The
-    average and difference are folded into the taps, ``gs[l] = (h[l-1] + h[l]) / 2`` (even)
-    and ``gd[l] = (h[l-1] - h[l]) / dth`` (odd), so each pair of mirrored points is read once.
+    Output ``k0 + k`` (k < m) comes from the points ``buf[lo + 4 k + l]``: their interval
+    averages (q'' from differences of q', q' from differences of q, q from the trapezoid of q
+    less the Hermite correction ``dth / 12`` times the difference of q'), then the half-band
+    FIR ``h1`` with decimation to 2 fs, then the half-band FIR ``h2`` with decimation to fs.
+    Both are odd-length, symmetric and zero at even offsets from the centre, so only the
+    mirrored pairs at odd offsets are summed.
     """
-    L = gs.size
-    half = L // 2
-    sq = np.empty(n)
-    sv = np.empty(n)
-    sa = np.empty(n)
-    for k in range(m):
-        p0 = lo + k * factor
+    n3 = 3 * n
+    n_mid = 2 * (m - 1) + h2.size
+    n_box = 2 * (n_mid - 1) + h1.size
+    box = np.empty((n_box, n3))
+    w12 = dth / 12.0
+    inv = 1.0 / dth
+    for i in range(n_box):
+        a = lo + i
         for c in range(n):
-            sq[c] = 0.0
-            sv[c] = 0.0
-            sa[c] = 0.0
-        for j in range(half):
-            a = p0 + j
-            b = p0 + L - 1 - j
-            s = gs[j]
-            d = gd[j]
-            for c in range(n):
-                qa = buf[a, c]
-                qb = buf[b, c]
-                sq[c] += s * (qa + qb)
-                sv[c] += d * (qa - qb)
-                sa[c] += d * (buf[a, n + c] - buf[b, n + c])
-        r = k0 + k
-        for c in range(n):
-            out[r, c] = sq[c] - c12 * sa[c]
-            out[r, n + c] = sv[c]
-            out[r, 2 * n + c] = sa[c]
+            dq = buf[a + 1, c] - buf[a, c]
+            dv = buf[a + 1, n + c] - buf[a, n + c]
+            box[i, c] = 0.5 * (buf[a + 1, c] + buf[a, c]) - w12 * dv
+            box[i, n + c] = dq * inv
+            box[i, 2 * n + c] = dv * inv
+    mid = np.empty((n_mid, n3))
+    _halfband(box, h1, mid, 0, n_mid)
+    _halfband(mid, h2, out, k0, m)
+
+
+@nb.njit(cache=True, nogil=True)
+def _halfband(x, h, y, r0, m):
+    """``y[r0 + i] = sum_j h[j] x[2 i + j]`` for i < m: a half-band FIR (odd length, symmetric,
+    zero at even offsets from the centre) with decimation by 2, over the rows of ``x``."""
+    c = (h.size - 1) // 2
+    nc = x.shape[1]
+    for i in range(m):
+        j0 = 2 * i + c
+        r = r0 + i
+        w = h[c]
+        for k in range(nc):
+            y[r, k] = w * x[j0, k]
+        for d in range(1, c + 1, 2):
+            w = h[c + d]
+            for k in range(nc):
+                y[r, k] += w * (x[j0 - d, k] + x[j0 + d, k])
 
 
 # -- Python side -----------------------------------------------------------------------------
@@ -1185,11 +1194,11 @@ def warmup() -> float:
             x = np.zeros(2 * model.n)
             out = np.zeros((4, cols * model.n))
             run_kernel(model, sched, x, 0, 1, args=args, maps=m, out=out, dt_out=1e-5, out_stop=4)
-    from .simulation import OVERSAMPLE, _fir_taps
+    from .simulation import _filter_half, _halfbands
 
-    gs, gd = _fir_taps(OVERSAMPLE, 1e-6)
-    buf = np.zeros((gs.size + OVERSAMPLE, 2 * model.n))
-    _decimate(buf, 0, 1, model.n, OVERSAMPLE, gs, gd, 1e-13, np.zeros((1, 3 * model.n)), 0)
+    h1, h2 = _halfbands()
+    buf = np.zeros((2 * _filter_half() + 2, 2 * model.n))
+    _decimate(buf, 0, 1, model.n, 1e-6, h1, h2, np.zeros((1, 3 * model.n)), 0)
     mesh_terms(model, np.array([0.0, 0.1]))
     return time.perf_counter() - t0
 

@@ -18,6 +18,7 @@ change of the state over the first recorded stiffness period as ``Response.perio
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import math
 import os
@@ -189,8 +190,11 @@ def simulate(
         Decay of the slowest mode required before recording, in (0, 1).
     antialias : bool, optional
         Record what an anti-aliased acquisition at ``fs`` would: each signal averaged over
-        intervals of ``1 / (OVERSAMPLE fs)`` (exact for the accelerations and velocities), then
-        low-pass filtered (zero-phase Kaiser FIR, cut-off fs / 2) and decimated to ``fs``.
+        intervals of ``1 / (4 fs)`` (exact for the accelerations and velocities), then
+        low-pass filtered and decimated to ``fs`` by two zero-phase half-band stages: flat to
+        0.45 fs (less the averaging's droop, 2 % at 0.45 fs) and 100 dB down from 0.55 fs,
+        like a measurement system's decimation filter. The band 0.45 .. 0.5 fs is its
+        transition band, as on such a system.
         Without it the signals are sampled at points, and the broadband content of the
         stiffness jumps (above fs / 2) folds into the band: for the reference pair at 51.2 kHz a
         line at 51,200 - 74 x 690 = 140 Hz, in the pinion acceleration 40 times the mesh line.
@@ -339,27 +343,38 @@ def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
     )
 
 
-#: Oversampling of the anti-aliased recording, and the FIR half-length in output samples.
-#: At four times fs the folded 140 Hz line of the reference pair stays near 2.5e-4 of the mesh
-#: line and the lines up to 13.8 kHz within 0.7 % of an 8 fs recording; twice fs is 20 % faster
-#: but 3 % off at 13.8 kHz.
+#: Oversampling of the anti-aliased recording: point samples at 4 fs bound the intervals that
+#: are averaged; two half-band stages then filter and decimate, 4 fs -> 2 fs -> fs.
 OVERSAMPLE = 4
-FIR_HALF = 8
+#: Taps of the two half-band stages (Kaiser windows, :data:`STOPBAND_DB`). The second, at 2 fs,
+#: passes 0 .. 0.45 fs and stops 0.55 fs .. fs, as a measurement system's decimation filter; the
+#: first, at 4 fs, stops 1.45 fs .. 2 fs, what would fold onto the second's band.
+HALFBAND_TAPS = (31, 131)
+#: Stop-band attenuation of both stages [dB].
+STOPBAND_DB = 100.0
 
 
-def _fir(factor: int) -> np.ndarray:
-    from scipy.signal import firwin
+@functools.cache
+def _halfbands() -> tuple[np.ndarray, np.ndarray]:
+    """The two half-band FIRs (unit gain at 0 Hz, exactly zero at even offsets from the centre)."""
+    from scipy.signal import firwin, kaiser_beta
 
-    half = FIR_HALF * factor
-    h = firwin(2 * half + 1, 1.0 / factor, window=("kaiser", 10.0))
-    return h / h.sum()
+    beta = kaiser_beta(STOPBAND_DB)
+    taps = []
+    for length in HALFBAND_TAPS:
+        h = firwin(length, 0.5, window=("kaiser", beta))
+        c = (length - 1) // 2
+        centre = h[c]
+        h[c % 2 :: 2] = 0.0  # the sinc's zeros, where firwin leaves rounding
+        h[c] = centre
+        taps.append(h / h.sum())
+    return taps[0], taps[1]
 
 
-def _fir_taps(factor: int, dth: float) -> tuple[np.ndarray, np.ndarray]:
-    """The FIR folded with the interval averages: even taps ``gs`` (on the trapezoid) and odd
-    taps ``gd`` (on the difference over ``dth``), over ``2 FIR_HALF factor + 2`` points."""
-    h = np.concatenate([[0.0], _fir(factor), [0.0]])
-    return 0.5 * (h[:-1] + h[1:]), (h[:-1] - h[1:]) / dth
+def _filter_half() -> int:
+    """Half-length of the whole anti-aliasing filter, in intervals at 4 fs."""
+    l1, l2 = HALFBAND_TAPS
+    return (l1 - 1) // 2 + (l2 - 1)
 
 
 def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None):
@@ -368,16 +383,18 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, m
 
     Point samples of q and q' at ``factor fs`` bound intervals whose averages are exact for q''
     (a velocity difference) and q' (a displacement difference) and fourth-order for q
-    (Hermite); the averages are filtered by a zero-phase FIR and decimated (as
-    ``scipy.signal.resample_poly``), in one compiled pass (:func:`~.integrate._decimate`).
+    (Hermite); the averages are filtered by two zero-phase half-band stages and decimated, in
+    one compiled pass (:func:`~.integrate._decimate`).
     """
     n = model.n
     t_mesh = model.mesh.mesh_angle / model.omega
     point = factor == 1  # plain point samples, no filter
     dth = 1.0 / (factor * fs)
     if not point:
-        gs, gd = _fir_taps(factor, dth)
-    half = 0 if point else FIR_HALF * factor
+        if factor != OVERSAMPLE:  # pragma: no cover - the stages are for 4 fs
+            raise GearvibError(f"internal: anti-aliasing needs {OVERSAMPLE} fs, not {factor}")
+        h1, h2 = _halfbands()
+    half = 0 if point else _filter_half()
     tp0 = t_out0 if point else t_out0 - (half + 0.5) * dth  # point j at tp0 + j dth
     n_pts = n_out if point else (n_out - 1) * factor + 2 * half + 2
     if tp0 < mc_start * t_mesh - 1e-12 * t_mesh:  # pragma: no cover - guarded by the caller
@@ -430,9 +447,7 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, m
         if k_max >= k_done:
             # output k needs the points k f .. k f + 2 half + 1
             m = k_max - k_done + 1
-            _decimate(
-                buf, k_done * factor - g0, m, n, factor, gs, gd, dth * dth / 12.0, out, k_done
-            )
+            _decimate(buf, k_done * factor - g0, m, n, dth, h1, h2, out, k_done)
             k_done = k_max + 1
             keep = k_done * factor - g0
             rest = filled - keep
@@ -501,7 +516,7 @@ def _run(
     # mesh periods integrated before the recording starts, for the filter's left half
     margin = 0
     if antialias:
-        margin = math.ceil((FIR_HALF * factor + 1.0) / (factor * fs) / t_mesh + 1e-9)
+        margin = math.ceil((_filter_half() + 1.0) / (factor * fs) / t_mesh + 1e-9)
     if isinstance(start, str):
         if start not in ("periodic", "static"):
             raise ParameterError("start", start, "'periodic', 'static' or a state array")
@@ -632,7 +647,9 @@ def _run(
         "steps_per_mesh": sched.steps_per_mesh,
         "omega_h": sched.omega_max * sched.max_step,
         "start": start if isinstance(start, str) else "given",
-        "antialias": f"{factor}x box average + FIR" if antialias else "none (point samples)",
+        "antialias": f"{factor}x interval averages + two half-band FIR stages"
+        if antialias
+        else "none (point samples)",
         "kernel": "direct"
         if maps is None
         else f"step maps ({maps.classes} distinct mesh period{'s' if maps.classes > 1 else ''})",
