@@ -8,10 +8,22 @@ rounding, on every signal and with every model option that stays linear.
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
+
 import numpy as np
 import pytest
 
-from gearvib.dynamics import Housing, StaticTransmissionError, build_model, simulate
+import gearvib as gv
+from gearvib.dynamics import (
+    Housing,
+    IntegrationError,
+    StaticTransmissionError,
+    build_model,
+    simulate,
+    simulate_model,
+)
+from gearvib.dynamics import integrate as itg
 from gearvib.dynamics import simulation as sim
 from gearvib.dynamics.integrate import _decimate, make_schedule, mesh_period_classes, step_maps
 
@@ -68,6 +80,60 @@ def test_point_samples_and_explicit_start_through_the_maps(monkeypatch, pair, he
     direct, maps = _both(monkeypatch, pair=pair, mesh=healthy, duration=0.05, start=x0)
     assert direct.metadata["antialias"].startswith("none")
     _assert_same(direct, maps)
+
+
+def test_step_maps_with_a_fault_on_the_gear(monkeypatch, pair):
+    """The hunting period (1932 mesh periods) still has only three distinct ones."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ms = gv.mesh_stiffness(pair, faults=[gv.RootCrack(gear="gear", tooth=5, depth=1e-3)])
+    cls, first = mesh_period_classes(build_model(pair, ms))
+    assert cls.size == 1932 and first.size == 3
+    direct, maps = _both(monkeypatch, pair=pair, mesh=ms, duration=0.05, step_factor=0.8)
+    _assert_same(direct, maps)
+
+
+def test_step_maps_without_a_rigid_body_mode(monkeypatch, pair, healthy):
+    """Torsional springs to the ground on both shafts: no rigid-body mode to correct."""
+    base = build_model(pair, healthy)
+    k = base.stiffness.copy()
+    for dof, kt in (("theta_p", 50.0), ("theta_g", 200.0)):
+        i = base.dofs.index(dof)
+        k[i, i] += kt
+    model = dataclasses.replace(base, stiffness=k, rigid_mode=None)
+    monkeypatch.setattr(sim, "MAPS_BREAK_EVEN", 0)
+    out = {}
+    for use in (False, True):
+        monkeypatch.setattr(sim, "USE_STEP_MAPS", use)
+        out[use] = simulate_model(model, duration=0.05, start="static", settle=0.0)
+    _assert_same(out[False], out[True])
+
+
+def test_divergence_is_reported_at_the_same_time_by_both_kernels(monkeypatch, pair, healthy):
+    m = build_model(pair, healthy)
+    bad = dataclasses.replace(m, damping=m.damping - 5e5 * np.eye(m.n))
+    monkeypatch.setattr(sim, "MAPS_BREAK_EVEN", 0)
+    messages = []
+    for use in (False, True):
+        monkeypatch.setattr(sim, "USE_STEP_MAPS", use)
+        with pytest.raises(IntegrationError, match=r"at t = [0-9.e-]+ s") as info:
+            simulate_model(bad, duration=0.1, start="static", settle=0.0)
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]
+
+
+@pytest.mark.parametrize("limit", ["MAX_MAP_CLASSES", "MAX_MAP_BYTES"])
+def test_too_many_or_too_large_maps_fall_back_to_the_direct_kernel(
+    monkeypatch, pair, cracked, limit
+):
+    model = build_model(pair, cracked)
+    sched = make_schedule(model)
+    need = {"MAX_MAP_CLASSES": 3, "MAX_MAP_BYTES": itg.step_map_bytes(model, sched, 3)}[limit]
+    monkeypatch.setattr(itg, limit, need)
+    assert step_maps(model, sched) is not None
+    monkeypatch.setattr(itg, limit, need - 1)
+    assert step_maps(model, sched) is None
+    assert simulate(pair, mesh=cracked, duration=0.2).metadata["kernel"] == "direct"
 
 
 def test_mesh_period_classes(pair, healthy, cracked):

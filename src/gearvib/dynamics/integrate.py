@@ -53,6 +53,7 @@ __all__ = [
     "mesh_period_classes",
     "mesh_terms",
     "step_maps",
+    "step_map_bytes",
     "StepMaps",
     "run_kernel",
     "warmup",
@@ -654,9 +655,10 @@ def _kernel_linear(
     kernel's, written out here because a call per step would cost more than the step.
 
     The rigid-body coordinate ``rho . q`` has no force, so each step moves it by exactly
-    ``h rho . q'``; the rounding of the maps' entries would let it drift, so what a step adds
-    beyond that is taken out along the rigid mode ``urho`` (``rho . urho = 1``; all zero
-    without a rigid mode)."""
+    ``h rho . q'`` and leaves ``rho . q'`` as it was; the rounding of the maps' entries would
+    add to both every step, so what a step adds beyond that is taken out along the rigid mode
+    ``urho`` (``rho . urho = 1``; all zero without a rigid mode). What is left is the rounding
+    of those dot products, as in the direct kernel (1e-14 rad over seconds)."""
     n2 = x.size
     n = n2 // 2
     nocc = cls.size
@@ -990,33 +992,52 @@ class StepMaps:
 
 #: Largest number of distinct mesh periods for which step maps are built.
 MAX_MAP_CLASSES = 64
+#: Largest memory the step maps of one run may take [bytes] (each worker of a batch holds its
+#: own); beyond it (many distinct mesh periods, very low speeds, many DOFs) the direct kernel runs.
+MAX_MAP_BYTES = 64 * 2**20
 
 
 def mesh_period_classes(model) -> tuple[np.ndarray, np.ndarray]:
     """Class of each mesh period of the stiffness period (by the table rows of the pairs in
     contact during it), and one mesh period of each class."""
     mesh = model.mesh
-    w = mesh.windows
+    w = np.ascontiguousarray(mesh.windows)
     nocc = w.shape[0]
-    _, row = np.unique(w, axis=0, return_inverse=True)
-    row = np.asarray(row).ravel()
+    rows: dict[bytes, int] = {}
+    row = np.array([rows.setdefault(w[i].tobytes(), len(rows)) for i in range(nocc)])
     depth = [d for d in range(int(mesh.exit_angle / mesh.mesh_angle) + 2)]
     depth = [d for d in depth if d * mesh.mesh_angle < mesh.exit_angle]
     mc = np.arange(nocc)
     keys = np.stack([row[(mc - d) % nocc] for d in depth], axis=1)
-    _, first, cls = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    return np.asarray(cls, dtype=np.int64).ravel(), np.asarray(first, dtype=np.int64)
+    seen: dict[tuple, int] = {}
+    cls = np.empty(nocc, dtype=np.int64)
+    first = []
+    for i, key in enumerate(map(tuple, keys.tolist())):
+        j = seen.get(key)
+        if j is None:
+            j = seen[key] = len(first)
+            first.append(i)
+        cls[i] = j
+    return cls, np.array(first, dtype=np.int64)
 
 
-def step_maps(model, schedule: Schedule, args=None) -> StepMaps | None:
+def step_map_bytes(model, schedule: Schedule, classes: int) -> int:
+    """Memory the step maps of ``classes`` distinct mesh periods take [bytes]."""
+    n = model.n
+    per_step = 4 * n * n + 2 * n + 2 * (2 * n * n + n)
+    return 8 * per_step * schedule.steps_per_mesh * classes
+
+
+def step_maps(model, schedule: Schedule, args=None, classes=None) -> StepMaps | None:
     """The :class:`StepMaps` of the model (``None`` for a nonlinear one, with backlash, or when
-    it has more than :data:`MAX_MAP_CLASSES` distinct mesh periods)."""
+    it has more than :data:`MAX_MAP_CLASSES` distinct mesh periods or its maps would take more
+    than :data:`MAX_MAP_BYTES`). ``classes``: :func:`mesh_period_classes` of the model, if known."""
     if args is None:
         args = kernel_args(model)
     if args[13] >= 0.0:  # backlash: the mesh force is not linear in the state
         return None
-    cls, first = mesh_period_classes(model)
-    if first.size > MAX_MAP_CLASSES:
+    cls, first = mesh_period_classes(model) if classes is None else classes
+    if first.size > MAX_MAP_CLASSES or step_map_bytes(model, schedule, first.size) > MAX_MAP_BYTES:
         return None
     n = model.n
     ns = schedule.steps_per_mesh

@@ -475,10 +475,10 @@ def _maps_for(model, sched, args, n_periods: int):
     """The step maps for a run of ``n_periods`` mesh periods, when linear and worth it."""
     if not USE_STEP_MAPS or args[13] >= 0.0:
         return None
-    classes = int(mesh_period_classes(model)[1].size)
-    if n_periods < MAPS_BREAK_EVEN * classes:
+    classes = mesh_period_classes(model)
+    if n_periods < MAPS_BREAK_EVEN * classes[1].size:
         return None
-    return step_maps(model, sched, args)
+    return step_maps(model, sched, args, classes=classes)
 
 
 def _run(
