@@ -15,6 +15,9 @@ Coordinates and signs (the convention, stated once)
        O1 o . . . . . T1 ----------------------> x (normal to the LOA, from O1 towards the LOA)
        pinion centre (x_p, y_p)
 
+The same frame drawn to scale: ``docs/figures/model_convention.png``
+(:func:`gearvib.plotting_dynamics.plot_model`, ``python examples/model_figure.py``).
+
 ``y`` runs along the line of action from the pinion's base-circle tangency point T1 towards
 the gear's, T2; ``x`` is normal to it, pointing from the pinion centre O1 towards the LOA; both
 rotations are measured in each gear's own turning sense (pinion drives). The mesh deflection
