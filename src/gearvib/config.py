@@ -125,6 +125,7 @@ class SimulationConfig(_Strict):
     support_damping: Number = 1.8e3
     backlash: Number | None = None
     step: Number | None = None
+    oversample: int = 4
     signal: str = "dte"
     housing: dict[str, Any] | None = None
 

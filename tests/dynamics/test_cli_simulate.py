@@ -54,11 +54,15 @@ def test_config_simulation_section(tmp_path, cli):
     cfg = tmp_path / "c.toml"
     cfg.write_text(
         '[simulation]\nspeed = "900rpm"\nduration = "0.07s"\nfriction = 0.0\nfs = "10kHz"\n'
+        "oversample = 8\n"
     )
     code, out, _ = cli("simulate", "--config", str(cfg), "--json", "--no-plot", "-o", str(tmp_path))
     assert code == 0
     s = json.loads(out)
     assert s["speed_rpm"] == pytest.approx(900) and s["samples"] == 700
+    ds = xr.open_dataset(tmp_path / "response.nc")
+    assert ds.attrs["antialias"].startswith("8x interval averages")
+    ds.close()
 
 
 @pytest.mark.parametrize(
@@ -70,6 +74,7 @@ def test_config_simulation_section(tmp_path, cli):
         (["--fault", "nosuchfault"], "--fault"),
         (["--signal", "nosuch", "--duration", "0.04s"], "signal"),
         (["--format", "hdf9"], "--format"),
+        (["--oversample", "3"], "oversample"),
     ],
 )
 def test_bad_input_fails_with_one_line(tmp_path, cli, args, word):

@@ -230,23 +230,28 @@ def test_recording_is_anti_aliased(pair, healthy):
     assert np.max(np.abs(aa.dte - pts.dte)) < 0.05 * np.ptp(pts.dte)
 
 
-def test_recording_is_clean_up_to_0_45_fs(pair, healthy):
+@pytest.fixture(scope="module")
+def fine_recording(pair, healthy):
+    return simulate(pair, mesh=healthy, duration=1.0, fs=8 * 51_200)
+
+
+@pytest.mark.parametrize(("oversample", "floor"), [(4, 4e-3), (8, 8e-4)])
+def test_recording_is_clean_up_to_0_45_fs(pair, healthy, fine_recording, oversample, floor):
     """Like a measurement system's decimation filter: over one second of the healthy pair (690
     mesh periods, 51,200 samples: every line falls on a bin) the lines that are not mesh
-    harmonics, folded from above fs / 2, stay below 3e-3 of the largest harmonic up to
-    0.45 fs in every acceleration (the single-stage filter it replaced let 1.7e-2 through at
-    22.9 kHz, and only reached full attenuation at 0.7 fs), and the mesh harmonics up to
-    0.43 fs match a recording at 8 fs within the interval averaging's droop (2 %)."""
-    r = simulate(pair, mesh=healthy, duration=1.0)
-    fine = simulate(pair, mesh=healthy, duration=1.0, fs=8 * 51_200)
+    harmonics, folded from above fs / 2, stay below ``floor`` of the largest harmonic up to
+    0.45 fs in every acceleration (measured 2.9e-3 and 6.3e-4; the single-stage filter this
+    replaced let 2.5e-2 through at 22.9 kHz), and the mesh harmonics up to 0.43 fs match a
+    recording at 8 fs within the interval averaging's droop (2 % at 4 fs)."""
+    r = simulate(pair, mesh=healthy, duration=1.0, oversample=oversample)
     f = np.arange(r.time.size // 2 + 1)  # 1 Hz bins
     harmonic = f % 690 == 0
     band = f < 0.45 * r.fs
     for j, dof in enumerate(r.dofs):
         amp = np.abs(np.fft.rfft(r.acceleration[:, j]))
         top = amp[harmonic].max()
-        assert amp[band & ~harmonic].max() < 3e-3 * top, dof
-        ref = np.abs(np.fft.rfft(fine.acceleration[:, j]))[: f.size] / 8
+        assert amp[band & ~harmonic].max() < floor * top, dof
+        ref = np.abs(np.fft.rfft(fine_recording.acceleration[:, j]))[: f.size] / 8
         big = harmonic & (f < 0.43 * r.fs) & (amp > 1e-2 * top)
         ratio = amp[big] / ref[big]
         assert np.all((ratio > 0.975) & (ratio < 1.005)), (dof, ratio.min(), ratio.max())

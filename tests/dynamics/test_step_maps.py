@@ -184,42 +184,51 @@ def test_step_maps_rows_are_the_kernel_steps(pair, healthy):
     assert np.all(np.abs(xm - xd)[elastic] < 1e-10 * scale[elastic])
 
 
-def test_fused_filter_equals_averages_then_two_upfirdn_stages():
+@pytest.mark.parametrize("oversample", [4, 8])
+def test_fused_filter_equals_averages_then_upfirdn_stages(oversample):
     from scipy.signal import upfirdn
 
     rng = np.random.default_rng(3)
     n, m = 5, 40
-    dth = 1.0 / (sim.OVERSAMPLE * 51_200.0)
-    half = sim._filter_half()
-    pts = (m - 1) * sim.OVERSAMPLE + 2 * half + 2
+    dth = 1.0 / (oversample * 51_200.0)
+    half = sim._filter_half(oversample)
+    pts = (m - 1) * oversample + 2 * half + 2
     buf = rng.standard_normal((pts + 7, 2 * n))
     lo = 3
     p = buf[lo : lo + pts]
     q, v = p[:, :n], p[:, n:]
-    boxes = np.hstack(
+    x = np.hstack(
         [
             0.5 * (q[1:] + q[:-1]) - dth / 12 * (v[1:] - v[:-1]),
             (q[1:] - q[:-1]) / dth,
             (v[1:] - v[:-1]) / dth,
         ]
     )
-    h1, h2 = sim._halfbands()
-    # full-overlap rows of each stage: y[i] = sum_j h[j] x[2 i + j] (h symmetric)
-    mid = upfirdn(h1, boxes, up=1, down=2, axis=0)[(h1.size - 1) // 2 :]
-    mid = mid[: (boxes.shape[0] - h1.size) // 2 + 1]
-    ref = upfirdn(h2, mid, up=1, down=2, axis=0)[(h2.size - 1) // 2 :][:m]
+    stages = sim._halfbands(oversample)
+    assert len(stages) == int(np.log2(oversample))
+    for h in stages:
+        # full-overlap rows of each stage: y[i] = sum_j h[j] x[2 i + j] (h symmetric)
+        y = upfirdn(h, x, up=1, down=2, axis=0)[(h.size - 1) // 2 :]
+        x = y[: (x.shape[0] - h.size) // 2 + 1]
+    ref = x[:m]
     out = np.full((m + 2, 3 * n), np.nan)
-    _decimate(buf, lo, m, n, dth, h1, h2, out, 1)
+    _decimate(buf, lo, m, n, dth, stages, out, 1)
     assert np.all(np.isnan(out[0])) and np.all(np.isnan(out[-1]))
     err = np.abs(out[1:-1] - ref).max(axis=0) / np.abs(ref).max(axis=0)
     assert err.max() < 1e-12, err
 
 
-def test_halfband_stages_meet_their_specification():
+@pytest.mark.parametrize("oversample", sim.OVERSAMPLE_CHOICES)
+def test_halfband_stages_meet_their_specification(oversample):
+    """The last stage (at 2 fs) is flat to 0.45 fs and stops 0.55 fs; each earlier one (at
+    R fs) keeps 0 .. 0.55 fs flat and stops what would fold onto it, (R/2 - 0.55) fs up."""
     from scipy.signal import freqz
 
-    h1, h2 = sim._halfbands()
-    for h, rate, passband, stopband in ((h1, 4, 0.55, 1.45), (h2, 2, 0.45, 0.55)):
+    stages = sim._halfbands(oversample)
+    rates = [oversample // 2**i for i in range(len(stages))]
+    assert rates[-1] == 2
+    for h, rate in zip(stages, rates, strict=True):
+        passband, stopband = (0.45, 0.55) if rate == 2 else (0.55, rate / 2 - 0.55)
         f, resp = freqz(h, worN=1 << 14, fs=rate)  # frequencies in units of fs
         gain = np.abs(resp)
         assert np.all(np.abs(gain[f <= passband] - 1) < 1e-4)
@@ -228,3 +237,9 @@ def test_halfband_stages_meet_their_specification():
         even = np.abs(np.arange(h.size) - c) % 2 == 0
         even[c] = False
         assert np.all(h[even] == 0) and h[c] != 0
+
+
+def test_oversample_is_checked(pair, healthy):
+    for bad in (3, 2, 64, True, "8"):
+        with pytest.raises(sim.ParameterError, match="oversample"):
+            simulate(pair, mesh=healthy, duration=0.04, oversample=bad)

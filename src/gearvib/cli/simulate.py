@@ -80,6 +80,13 @@ def simulate(
             "point samples."
         ),
     ] = True,
+    oversample: Annotated[
+        int | None,
+        typer.Option(
+            help="Rate of the anti-aliasing's interval averages, x fs: 4 (default), 8, 16 or "
+            "32; higher folds less of the broadband content into the band, at more cost."
+        ),
+    ] = None,
     plot: Annotated[bool, typer.Option(help="Write the PNG figure.")] = True,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
@@ -103,6 +110,7 @@ def simulate(
     }
     if not antialias:
         kw["antialias"] = False
+    kw["oversample"] = oversample if oversample is not None else sc.oversample
     st = step if step is not None else sc.step
     if st is not None:
         kw["step"] = parse_quantity(st, "time", "--step")

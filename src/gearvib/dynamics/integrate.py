@@ -739,23 +739,14 @@ def _kernel_linear(
 
 
 @nb.njit(cache=True, nogil=True)
-def _decimate(buf, lo, m, n, dth, h1, h2, out, k0):
-    """Anti-aliased, decimated [q, q', q''] from point samples [q, q'] at 4 fs.
-
-    Output ``k0 + k`` (k < m) comes from the points ``buf[lo + 4 k + l]``: their interval
-    averages (q'' from differences of q', q' from differences of q, q from the trapezoid of q
-    less the Hermite correction ``dth / 12`` times the difference of q'), then the half-band
-    FIR ``h1`` with decimation to 2 fs, then the half-band FIR ``h2`` with decimation to fs.
-    Both are odd-length, symmetric and zero at even offsets from the centre, so only the
-    mirrored pairs at odd offsets are summed.
-    """
-    n3 = 3 * n
-    n_mid = 2 * (m - 1) + h2.size
-    n_box = 2 * (n_mid - 1) + h1.size
-    box = np.empty((n_box, n3))
+def _interval_averages(buf, lo, count, n, dth, box):
+    """Averages over the intervals between the point samples ``buf[lo + i]``, ``buf[lo + i + 1]``
+    (i < count) of [q, q'] into ``box`` as [q, q', q'']: q'' from the difference of q' and q'
+    from that of q (exact), q from the trapezoid less the Hermite correction ``dth / 12`` times
+    the difference of q' (fourth order)."""
     w12 = dth / 12.0
     inv = 1.0 / dth
-    for i in range(n_box):
+    for i in range(count):
         a = lo + i
         for c in range(n):
             dq = buf[a + 1, c] - buf[a, c]
@@ -763,9 +754,26 @@ def _decimate(buf, lo, m, n, dth, h1, h2, out, k0):
             box[i, c] = 0.5 * (buf[a + 1, c] + buf[a, c]) - w12 * dv
             box[i, n + c] = dq * inv
             box[i, 2 * n + c] = dv * inv
-    mid = np.empty((n_mid, n3))
-    _halfband(box, h1, mid, 0, n_mid)
-    _halfband(mid, h2, out, k0, m)
+
+
+def _decimate(buf, lo, m, n, dth, stages, out, k0):
+    """Anti-aliased, decimated [q, q', q''] from point samples [q, q'] at ``2^len(stages) fs``.
+
+    Output ``k0 + k`` (k < m) comes from the points ``buf[lo + 2^len(stages) k + l]``: their
+    interval averages (:func:`_interval_averages`), then each half-band FIR of ``stages`` in
+    turn, each halving the rate (:func:`_halfband`).
+    """
+    counts = [m]
+    for h in stages[::-1]:
+        counts.append(2 * (counts[-1] - 1) + h.size)
+    counts = counts[::-1]  # rows in front of each stage, the interval averages first
+    x = np.empty((counts[0], 3 * n))
+    _interval_averages(buf, lo, counts[0], n, dth, x)
+    for i, h in enumerate(stages):
+        last = i == len(stages) - 1
+        y = out if last else np.empty((counts[i + 1], 3 * n))
+        _halfband(x, h, y, k0 if last else 0, counts[i + 1])
+        x = y
 
 
 @nb.njit(cache=True, nogil=True)
@@ -1215,11 +1223,10 @@ def warmup() -> float:
             x = np.zeros(2 * model.n)
             out = np.zeros((4, cols * model.n))
             run_kernel(model, sched, x, 0, 1, args=args, maps=m, out=out, dt_out=1e-5, out_stop=4)
-    from .simulation import _filter_half, _halfbands
+    from .simulation import OVERSAMPLE, _filter_half, _halfbands
 
-    h1, h2 = _halfbands()
-    buf = np.zeros((2 * _filter_half() + 2, 2 * model.n))
-    _decimate(buf, 0, 1, model.n, 1e-6, h1, h2, np.zeros((1, 3 * model.n)), 0)
+    buf = np.zeros((2 * _filter_half(OVERSAMPLE) + 2, 2 * model.n))
+    _decimate(buf, 0, 1, model.n, 1e-6, _halfbands(OVERSAMPLE), np.zeros((1, 3 * model.n)), 0)
     mesh_terms(model, np.array([0.0, 0.1]))
     return time.perf_counter() - t0
 

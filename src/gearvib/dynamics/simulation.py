@@ -150,6 +150,7 @@ def simulate(
     settle: float | None = None,
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
+    oversample: int = 4,
     **overrides,
 ):
     """Simulate the vibration of a gear pair at constant speed and load.
@@ -190,15 +191,21 @@ def simulate(
         Decay of the slowest mode required before recording, in (0, 1).
     antialias : bool, optional
         Record what an anti-aliased acquisition at ``fs`` would: each signal averaged over
-        intervals of ``1 / (4 fs)`` (exact for the accelerations and velocities), then
-        low-pass filtered and decimated to ``fs`` by two zero-phase half-band stages: flat to
-        0.45 fs (less the averaging's droop, 2 % at 0.45 fs) and 100 dB down from 0.55 fs,
-        like a measurement system's decimation filter. The band 0.45 .. 0.5 fs is its
-        transition band, as on such a system.
+        intervals of ``1 / (oversample fs)`` (exact for the accelerations and velocities), then
+        low-pass filtered and decimated to ``fs`` by zero-phase half-band stages: flat to
+        0.45 fs (less the averaging's droop, 2 % at 0.45 fs with ``oversample`` 4) and 100 dB
+        down from 0.55 fs, like a measurement system's decimation filter. The band
+        0.45 .. 0.5 fs is its transition band, as on such a system.
         Without it the signals are sampled at points, and the broadband content of the
         stiffness jumps (above fs / 2) folds into the band: for the reference pair at 51.2 kHz a
         line at 51,200 - 74 x 690 = 140 Hz, in the pinion acceleration 40 times the mesh line.
         Default: on, except with an explicit ``start`` state (recorded from exactly that state).
+    oversample : {4, 8, 16, 32}
+        Rate of the averaged intervals, in multiples of ``fs`` (default 4). The averages are a
+        box filter whose weak rejection just below ``oversample fs`` lets the broadband content
+        of the stiffness jumps fold into the band: for the reference pair, lines below 0.45 fs
+        that are not mesh harmonics reach 2.9e-3 of the largest harmonic at 4, 6.3e-4 at 8
+        and 1.7e-4 at 16 (at a quarter and three quarters more time).
     **overrides
         Fields of :class:`DynamicParameters` (``friction=0``, ``backlash=1e-5`` ...).
 
@@ -269,6 +276,7 @@ def simulate(
         settle_tolerance=settle_tolerance,
         t_wall=t_wall,
         antialias=antialias,
+        oversample=oversample,
         faults=faults or tuple(getattr(mesh, "faults", ()) or ()),
     )
 
@@ -289,6 +297,7 @@ def simulate_model(
     settle: float | None = None,
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
+    oversample: int = 4,
 ):
     """Integrate an already assembled :class:`DynamicModel` (a custom one, with added DOFs).
 
@@ -315,6 +324,7 @@ def simulate_model(
         settle_tolerance=check_range("settle_tolerance", settle_tolerance, 0.0, 1.0),
         t_wall=t_wall,
         antialias=antialias,
+        oversample=oversample,
     )
 
 
@@ -343,38 +353,59 @@ def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
     )
 
 
-#: Oversampling of the anti-aliased recording: point samples at 4 fs bound the intervals that
-#: are averaged; two half-band stages then filter and decimate, 4 fs -> 2 fs -> fs.
+#: Default oversampling of the anti-aliased recording: point samples at 4 fs bound the
+#: intervals that are averaged; half-band stages then filter and halve the rate down to fs.
 OVERSAMPLE = 4
-#: Taps of the two half-band stages (Kaiser windows, :data:`STOPBAND_DB`). The second, at 2 fs,
-#: passes 0 .. 0.45 fs and stops 0.55 fs .. fs, as a measurement system's decimation filter; the
-#: first, at 4 fs, stops 1.45 fs .. 2 fs, what would fold onto the second's band.
-HALFBAND_TAPS = (31, 131)
-#: Stop-band attenuation of both stages [dB].
+#: Oversampling factors accepted (``simulate(oversample=...)``): powers of two.
+OVERSAMPLE_CHOICES = (4, 8, 16, 32)
+#: Stop-band attenuation of every stage [dB].
 STOPBAND_DB = 100.0
+#: The band every stage keeps clean, and the final stage's pass band and stop band [x fs].
+PASS_EDGE, FINAL_PASS, FINAL_STOP = 0.55, 0.45, 0.55
 
 
 @functools.cache
-def _halfbands() -> tuple[np.ndarray, np.ndarray]:
-    """The two half-band FIRs (unit gain at 0 Hz, exactly zero at even offsets from the centre)."""
-    from scipy.signal import firwin, kaiser_beta
+def _halfbands(oversample: int = OVERSAMPLE) -> tuple[np.ndarray, ...]:
+    """The half-band FIR stages taking ``oversample fs`` down to fs, highest rate first.
+
+    Each is a Kaiser-window half-band (odd length 4k + 3, unit gain at 0 Hz, exactly zero at
+    even offsets from the centre) with :data:`STOPBAND_DB` of attenuation. The last stage, at
+    2 fs, passes 0 .. 0.45 fs and stops 0.55 fs .. fs, as a measurement system's decimation
+    filter; a stage at R fs (R >= 4) stops (R / 2 - 0.55) fs .. R / 2 fs, all that would fold
+    onto 0 .. 0.55 fs when it halves the rate.
+    """
+    from scipy.signal import firwin, freqz, kaiser_beta, kaiserord
 
     beta = kaiser_beta(STOPBAND_DB)
     taps = []
-    for length in HALFBAND_TAPS:
-        h = firwin(length, 0.5, window=("kaiser", beta))
-        c = (length - 1) // 2
-        centre = h[c]
-        h[c % 2 :: 2] = 0.0  # the sinc's zeros, where firwin leaves rounding
-        h[c] = centre
-        taps.append(h / h.sum())
-    return taps[0], taps[1]
+    rate = oversample
+    while rate >= 2:
+        if rate == 2:
+            width = FINAL_STOP - FINAL_PASS
+        else:
+            width = (rate / 2 - 2 * PASS_EDGE) / (rate / 2)
+        length, _ = kaiserord(STOPBAND_DB, width)
+        length += (3 - length % 4) % 4  # 4k + 3: the centre tap at an odd index
+        while True:  # Kaiser's length formula runs short for the wide transitions
+            h = firwin(length, 0.5, window=("kaiser", beta))
+            c = (length - 1) // 2
+            centre = h[c]
+            h[c % 2 :: 2] = 0.0  # the sinc's zeros, where firwin leaves rounding
+            h[c] = centre
+            h /= h.sum()
+            f, resp = freqz(h, worN=4096, fs=rate)
+            stop = (FINAL_STOP if rate == 2 else rate / 2 - PASS_EDGE) - 1e-9
+            if 20 * np.log10(np.abs(resp[f >= stop]).max()) <= -STOPBAND_DB + 0.5:
+                break
+            length += 4
+        taps.append(h)
+        rate //= 2
+    return tuple(taps)
 
 
-def _filter_half() -> int:
-    """Half-length of the whole anti-aliasing filter, in intervals at 4 fs."""
-    l1, l2 = HALFBAND_TAPS
-    return (l1 - 1) // 2 + (l2 - 1)
+def _filter_half(oversample: int = OVERSAMPLE) -> int:
+    """Half-length of the whole anti-aliasing filter, in intervals at ``oversample fs``."""
+    return sum((h.size - 1) // 2 * 2**i for i, h in enumerate(_halfbands(oversample)))
 
 
 def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None):
@@ -391,10 +422,8 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, m
     point = factor == 1  # plain point samples, no filter
     dth = 1.0 / (factor * fs)
     if not point:
-        if factor != OVERSAMPLE:  # pragma: no cover - the stages are for 4 fs
-            raise GearvibError(f"internal: anti-aliasing needs {OVERSAMPLE} fs, not {factor}")
-        h1, h2 = _halfbands()
-    half = 0 if point else _filter_half()
+        stages = _halfbands(factor)
+    half = 0 if point else _filter_half(factor)
     tp0 = t_out0 if point else t_out0 - (half + 0.5) * dth  # point j at tp0 + j dth
     n_pts = n_out if point else (n_out - 1) * factor + 2 * half + 2
     if tp0 < mc_start * t_mesh - 1e-12 * t_mesh:  # pragma: no cover - guarded by the caller
@@ -447,7 +476,7 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, m
         if k_max >= k_done:
             # output k needs the points k f .. k f + 2 half + 1
             m = k_max - k_done + 1
-            _decimate(buf, k_done * factor - g0, m, n, dth, h1, h2, out, k_done)
+            _decimate(buf, k_done * factor - g0, m, n, dth, stages, out, k_done)
             k_done = k_max + 1
             keep = k_done * factor - g0
             rest = filled - keep
@@ -493,6 +522,7 @@ def _run(
     t_wall,
     faults=(),
     antialias=None,
+    oversample=OVERSAMPLE,
 ):
     from ..response import Response
 
@@ -510,13 +540,17 @@ def _run(
     if n_out < 2:
         raise ParameterError("fs", fs, f"at least 2 samples over the duration {duration:g} s")
     explicit = not isinstance(start, str)
+    if isinstance(oversample, bool) or oversample not in OVERSAMPLE_CHOICES:
+        raise ParameterError(
+            "oversample", oversample, f"one of {', '.join(map(str, OVERSAMPLE_CHOICES))}"
+        )
     if antialias is None:
         antialias = not (explicit and settle is None)
-    factor = OVERSAMPLE if antialias else 1
+    factor = oversample if antialias else 1
     # mesh periods integrated before the recording starts, for the filter's left half
     margin = 0
     if antialias:
-        margin = math.ceil((_filter_half() + 1.0) / (factor * fs) / t_mesh + 1e-9)
+        margin = math.ceil((_filter_half(factor) + 1.0) / (factor * fs) / t_mesh + 1e-9)
     if isinstance(start, str):
         if start not in ("periodic", "static"):
             raise ParameterError("start", start, "'periodic', 'static' or a state array")
@@ -647,7 +681,7 @@ def _run(
         "steps_per_mesh": sched.steps_per_mesh,
         "omega_h": sched.omega_max * sched.max_step,
         "start": start if isinstance(start, str) else "given",
-        "antialias": f"{factor}x interval averages + two half-band FIR stages"
+        "antialias": f"{factor}x interval averages + {len(_halfbands(factor))} half-band FIR stages"
         if antialias
         else "none (point samples)",
         "kernel": "direct"
