@@ -13,7 +13,8 @@ Measured in the same run, on the reference pair at 1800 rpm and 20 N m:
   cracked, with the default anti-aliased recording and with point samples (``antialias=False``,
   what solve_ivp gives, used for the speed-up); the mesh stiffness is precomputed (it has its own
   benchmark) and timed apart. Also with the direct kernel alone (no step maps,
-  ``gearvib.dynamics.simulation.USE_STEP_MAPS = False``), the earlier default, same run;
+  ``gearvib.dynamics.simulation.USE_STEP_MAPS = False``), the earlier default, same run, and
+  with ``oversample=8``;
 * baseline: solve_ivp RK45 at the loosest rtol (of 1e-3 ... 1e-7) that reaches 1e-3 of the
   peak-to-peak DTE against the same reference, time per simulated second;
 * batch: ``simulate_batch`` on all cores, 1 s cases, simulated seconds per wall-clock second
@@ -117,12 +118,13 @@ def main() -> None:
 
     # default recording (anti-aliased: low-pass and decimation) and point samples, which is what
     # solve_ivp gives: the speed-up over RK45 compares like with like
-    speed, speed_points, speed_direct, kernels = {}, {}, {}, {}
+    speed, speed_points, speed_direct, speed_ov8, kernels = {}, {}, {}, {}, {}
     for name, ms in cases.items():
         for target, kw, maps in (
             (speed, {}, True),
             (speed_points, {"antialias": False}, True),
             (speed_direct, {}, False),
+            (speed_ov8, {"oversample": 8}, True),
         ):
             sim.USE_STEP_MAPS = maps
             times = []
@@ -215,6 +217,7 @@ def main() -> None:
         "speed_s_per_simulated_s": speed,
         "speed_point_samples_s_per_simulated_s": speed_points,
         "speed_direct_kernel_s_per_simulated_s": speed_direct,
+        "speed_oversample_8_s_per_simulated_s": speed_ov8,
         "kernel": kernels,
         "mesh_stiffness_s": {"healthy": t_mesh_h, "crack 1.5 mm": t_mesh_c},
         "accuracy": accuracy,
@@ -252,6 +255,8 @@ rtol 1e-10 (atol scaled per component) over {ACCURACY_SPAN:g} s, same model. Bas
 RK45 at the loosest rtol reaching 1e-3, restarted at the stiffness jumps, same run.
 Kernel: {kernels["healthy"]} healthy, {kernels["crack 1.5 mm"]} cracked; "direct kernel": the
 same steps without the step maps (four evaluations of the equations of motion a step).
+With `oversample=8` (a lower floor of folded lines): {speed_ov8["healthy"] * 1e3:.0f} ms healthy,
+{speed_ov8["crack 1.5 mm"] * 1e3:.0f} ms cracked.
 
 | case | gearvib (1 s), default recording | point samples | direct kernel, default recording | error | RK45 per simulated s | speed-up (point samples) |
 |---|---|---|---|---|---|---|
