@@ -2,15 +2,14 @@
 
 Both integrate the same model (same mesh terms, friction, rigid-body pinning): DOP853 with
 rtol = 1e-10 and atol = rtol x the typical size of each state component, restarted at every
-stiffness jump and table node. The reference pair, healthy and with a crack-like 30 % loss of
-pinion tooth 0's pair stiffness, at 1800 rpm and 20 N m (the reference study, section 3).
+stiffness jump and table node. The reference pair, healthy and with the reference study's
+1.5 mm root crack at 45 degrees on pinion tooth 0, at 1800 rpm and 20 N m (its section 3).
 Acceptance: the DTE agrees to 1e-3 of its peak-to-peak value (the issue's accuracy target).
 Regenerate nothing: both sides are computed here.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
 
 import numpy as np
@@ -27,9 +26,7 @@ def meshes():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ms = gv.mesh_stiffness(pair)
-    ps = ms.pair_stiffness.copy()
-    ps[:, 0] *= 0.7
-    cracked = dataclasses.replace(ms, pair_stiffness=ps, stiffness=ps.sum(axis=1))
+        cracked = gv.mesh_stiffness(pair, faults=[gv.RootCrack(depth=1.5e-3, angle=np.deg2rad(45))])
     return pair, {"healthy": ms, "cracked": cracked}
 
 
