@@ -49,7 +49,42 @@ def reference_mesh_stiffness() -> dict:
     }
 
 
+#: Dynamic cases of the golden master: the reference pair at 1800 rpm and 20 N m.
+GOLDEN_DYNAMICS = {"healthy": [], "crack 1.5 mm 45 deg": [gv.RootCrack(depth=1.5e-3)]}
+#: Samples of each signal kept (of 0.1 s at 51.2 kHz), and the mesh harmonics kept.
+GOLDEN_SAMPLES, GOLDEN_HARMONICS = 1024, 12
+
+
+def reference_dynamics() -> dict:
+    """0.1 s of the reference pair's default simulation, healthy and cracked."""
+    pair = gv.examples.reference_pair()
+    warnings.simplefilter("ignore", gv.FittedRangeWarning)
+    cases = {}
+    for label, faults in GOLDEN_DYNAMICS.items():
+        r = gv.simulate(pair, faults=faults, duration=0.1)
+        acc = r.signal("acc_y_p")
+        spec = np.abs(np.fft.rfft(acc)) / acc.size  # 10 Hz bins: the mesh harmonics fall on bins
+        cases[label] = {
+            "settling_time": r.settling_time,
+            "dte": r.dte[:GOLDEN_SAMPLES].tolist(),
+            "mesh_force": r.mesh_force[:GOLDEN_SAMPLES].tolist(),
+            "acc_y_p": acc[:GOLDEN_SAMPLES].tolist(),
+            "acc_y_p_rms": float(np.sqrt(np.mean(acc**2))),
+            "dte_ptp": float(np.ptp(r.dte)),
+            "acc_y_p_mesh_harmonics": [float(spec[69 * k]) for k in range(1, GOLDEN_HARMONICS + 1)],
+        }
+    return {
+        "about": "reference pair, 1800 rpm, 20 N m, 0.1 s at 51.2 kHz, default recording; "
+        "regenerate with tests/data/make_golden.py",
+        "cases": cases,
+    }
+
+
 if __name__ == "__main__":
-    out = HERE / "golden_reference_mesh_stiffness.json"
-    out.write_text(json.dumps(reference_mesh_stiffness(), indent=1))
-    print(f"wrote {out}")
+    for name, make in (
+        ("golden_reference_mesh_stiffness.json", reference_mesh_stiffness),
+        ("golden_reference_dynamics.json", reference_dynamics),
+    ):
+        out = HERE / name
+        out.write_text(json.dumps(make(), indent=1))
+        print(f"wrote {out}")

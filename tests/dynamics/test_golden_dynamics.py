@@ -1,0 +1,59 @@
+"""Golden-master regression of the reference pair's simulated response.
+
+0.1 s of ``gearvib.simulate`` at 1800 rpm and 20 N m with the default recording, healthy and
+with the reference study's 1.5 mm root crack: the first 1024 samples of the DTE, the mesh force
+and the pinion's y acceleration, and the first 12 mesh harmonics of that acceleration. Any
+change beyond rounding (1e-7 of each signal's range) fails here. Regenerate (only for an intended
+change, explained in the commit) with ``python tests/data/make_golden.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gearvib as gv
+
+DATA = Path(__file__).parents[1] / "data"
+GOLDEN = DATA / "golden_reference_dynamics.json"
+
+
+@pytest.fixture(scope="module")
+def golden():
+    return json.loads(GOLDEN.read_text())
+
+
+@pytest.fixture(scope="module")
+def cases():
+    sys.path.insert(0, str(DATA))
+    try:
+        from make_golden import GOLDEN_DYNAMICS, GOLDEN_HARMONICS, GOLDEN_SAMPLES
+    finally:
+        sys.path.remove(str(DATA))
+    return GOLDEN_DYNAMICS, GOLDEN_SAMPLES, GOLDEN_HARMONICS
+
+
+@pytest.mark.parametrize("label", ["healthy", "crack 1.5 mm 45 deg"])
+def test_reference_response_unchanged(golden, cases, label):
+    faults, n, harmonics = cases
+    ref = golden["cases"][label]
+    pair = gv.examples.reference_pair()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gv.FittedRangeWarning)
+        r = gv.simulate(pair, faults=faults[label], duration=0.1)
+    assert r.settling_time == pytest.approx(ref["settling_time"], rel=1e-12)
+    acc = r.signal("acc_y_p")
+    for name, now in (("dte", r.dte), ("mesh_force", r.mesh_force), ("acc_y_p", acc)):
+        was = np.asarray(ref[name])
+        np.testing.assert_allclose(now[:n], was, rtol=0, atol=1e-7 * np.ptp(was), err_msg=name)
+    assert np.sqrt(np.mean(acc**2)) == pytest.approx(ref["acc_y_p_rms"], rel=1e-7)
+    assert np.ptp(r.dte) == pytest.approx(ref["dte_ptp"], rel=1e-7)
+    spec = np.abs(np.fft.rfft(acc)) / acc.size
+    now_h = spec[69 * np.arange(1, harmonics + 1)]
+    was_h = np.asarray(ref["acc_y_p_mesh_harmonics"])
+    np.testing.assert_allclose(now_h, was_h, rtol=0, atol=1e-7 * was_h.max())
