@@ -134,7 +134,7 @@ def plot_model(pair=None, ax=None, *, contact: float = 0.8):
     t2 = t1 + [0.0, length]
     o2 = t2 + [rbg, 0.0]
     tp, tg = pair.pinion.tip_radius * mm, pair.gear.tip_radius * mm
-    u = 0.75 * rbp  # size of the arrows and symbols
+    u = min(0.75 * rbp, 0.45 * length)  # size of the arrows and symbols
     lim_x = (-tp - 0.6 * u, o2[0] + tg + 0.3 * u)
     lim_y = (min(-tp, o2[1] - tg) - 0.3 * u, o2[1] + tg + 0.3 * u)
     if ax is None:
