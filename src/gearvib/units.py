@@ -2,7 +2,8 @@
 
 Inside gearvib everything is SI (m, kg, s, N, rad). ``parse_quantity("2mm", "length")`` returns
 ``0.002``; a bare number is taken as already in SI units of that dimension, except angles, where a
-bare number is taken in degrees, as gear engineers write them.
+bare number is taken in degrees, and rotational speeds, where it is taken in rpm, as gear
+engineers write them (``--speed 1800`` is 1800 rpm).
 """
 
 from __future__ import annotations
@@ -31,6 +32,9 @@ UNITS: dict[str, dict[str, float]] = {
     "none": {"": 1.0},
 }
 
+#: Factor to SI of a bare number, where it is not SI: degrees for angles, rpm for speeds.
+_BARE = {"angle": math.pi / 180, "speed": 2 * math.pi / 60}
+
 _NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
@@ -55,15 +59,14 @@ def parse_quantity(value: str | float | int, dimension: str, name: str = "value"
     if isinstance(value, bool):
         raise ParameterError(name, value, f"a number with a unit of {dimension}")
     if isinstance(value, (int, float)):
-        v = float(value)
-        return v * math.pi / 180 if dimension == "angle" else v
+        return float(value) * _BARE.get(dimension, 1.0)
     m = _NUM.match(str(value))
     if not m:
         units = ", ".join(u for u in table if u)
         raise ParameterError(name, value, f"a number with a unit of {dimension} ({units})")
     number, unit = float(m.group(1)), m.group(2).lower().replace(" ", "") if m.group(2) else ""
     if unit == "":
-        return number * math.pi / 180 if dimension == "angle" else number
+        return number * _BARE.get(dimension, 1.0)
     norm = {k.replace(" ", ""): f for k, f in table.items()}
     if unit not in norm:
         units = ", ".join(u for u in table if u)

@@ -68,7 +68,7 @@ def test_config_simulation_section(tmp_path, cli):
 @pytest.mark.parametrize(
     ("args", "word"),
     [
-        (["--speed", "-100rpm"], "speed_rpm"),
+        (["--speed", "-100rpm"], "--speed"),
         (["--duration", "0.01s"], "duration"),
         (["--step", "1e-4s"], "step"),
         (["--fault", "nosuchfault"], "--fault"),
@@ -88,3 +88,16 @@ def test_bad_input_fails_with_one_line(tmp_path, cli, args, word):
 def test_sampling_below_twice_the_mesh_frequency_is_refused(cli, tmp_path):
     code, _, err = cli("simulate", "--fs", "100Hz", "--no-plot", "--out", str(tmp_path))
     assert code == 2 and "fs = 100" in err and "1380" in err
+
+
+def test_a_bare_speed_is_rpm(cli, tmp_path):
+    code, out, _ = cli(
+        "simulate", "--speed", "900", "--duration", "0.07s", "--json", "--no-plot",
+        "-o", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0 and json.loads(out)["speed_rpm"] == pytest.approx(900.0)
+    code, out, _ = cli(
+        "simulate", "--speed", "15Hz", "--duration", "0.07s", "--json", "--no-plot",
+        "-o", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0 and json.loads(out)["speed_rpm"] == pytest.approx(900.0)

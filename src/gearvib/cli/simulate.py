@@ -20,7 +20,7 @@ from typing import Annotated
 
 import typer
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_range
 
 
 def register(app: typer.Typer) -> None:
@@ -56,7 +56,12 @@ def simulate(
             help="A fault, KIND[:key=value,...] (repeatable), e.g. crack:depth=1.5mm,angle=45deg.",
         ),
     ] = None,
-    speed: Annotated[str | None, typer.Option(help="Pinion speed (default 1800rpm).")] = None,
+    speed: Annotated[
+        str | None,
+        typer.Option(
+            help="Pinion speed: 1800rpm, 30Hz, 188.5rad/s; a bare number is rpm (default 1800rpm)."
+        ),
+    ] = None,
     torque: Annotated[str | None, typer.Option(help="Pinion torque (default 20N*m).")] = None,
     duration: Annotated[str | None, typer.Option(help="Recorded time (default 1s).")] = None,
     fs: Annotated[str | None, typer.Option(help="Sampling rate (default 51200Hz).")] = None,
@@ -102,8 +107,11 @@ def simulate(
     if fmt not in ("netcdf", "zarr"):
         raise ParameterError("--format", fmt, "netcdf or zarr")
     speed_v = parse_quantity(speed or sc.speed, "speed", "--speed")  # rad/s
+    speed_rpm = check_range(
+        "--speed", speed_v * 60 / (2 * math.pi), 0.0, 1e5, high_inclusive=True, unit="rpm"
+    )
     kw = {
-        "speed_rpm": speed_v * 60 / (2 * math.pi),
+        "speed_rpm": speed_rpm,
         "torque": parse_quantity(torque or sc.torque, "torque", "--torque"),
         "duration": parse_quantity(duration or sc.duration, "time", "--duration"),
         "fs": parse_quantity(fs or sc.fs, "frequency", "--fs"),
