@@ -184,6 +184,22 @@ def test_batch_writes_each_case_and_resumes(tmp_path, pair):
     again = simulate_batch(cases, out=tmp_path, pair=pair, duration=0.05, workers=2)
     assert again == paths and paths[2].exists()
     assert paths[0].stat().st_mtime_ns == stamp  # finished cases are not recomputed
+    # another batch into the same folder is refused, not answered with the old files
+    other = [{"speed_rpm": rpm, "torque": 99.0} for rpm in (1500.0, 1800.0, 2100.0)]
+    with pytest.raises(ParameterError, match="case-00000.nc there holds case 0 with other"):
+        simulate_batch(other, out=tmp_path, pair=pair, duration=0.05, workers=1)
+    with pytest.raises(ParameterError, match="other parameters"):
+        simulate_batch(cases, out=tmp_path, pair=pair, duration=0.06, workers=2)
+
+
+def test_case_key_follows_every_input(pair, healthy, cracked):
+    from gearvib.dynamics.simulation import case_key
+
+    base = {"pair": pair, "mesh": healthy, "speed_rpm": 1800.0}
+    assert case_key(base) == case_key(dict(base))
+    assert case_key(base) != case_key({**base, "speed_rpm": 1801.0})
+    assert case_key(base) != case_key({**base, "mesh": cracked})
+    assert case_key(base) != case_key({**base, "friction": 0.0})
 
 
 def test_assembled_model_also_refuses_fs_below_twice_the_mesh_frequency(pair):

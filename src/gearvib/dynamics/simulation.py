@@ -712,6 +712,42 @@ def _run(
 _NETCDF_LOCK = threading.Lock()
 
 
+def _fingerprint(value, h, depth: int = 0) -> None:
+    """Feed a stable description of ``value`` (numbers, strings, arrays, dataclasses such as
+    GearPair, MeshStiffness, faults and parameters, and containers of them) into hash ``h``."""
+    if depth > 8:
+        h.update(repr(type(value)).encode())
+        return
+    if isinstance(value, np.ndarray):
+        h.update(str(value.dtype).encode() + str(value.shape).encode())
+        h.update(np.ascontiguousarray(value).tobytes())
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        h.update(type(value).__qualname__.encode())
+        for f in dataclasses.fields(value):
+            h.update(f.name.encode())
+            _fingerprint(getattr(value, f.name), h, depth + 1)
+    elif isinstance(value, Mapping):
+        for k in sorted(value, key=str):
+            h.update(str(k).encode())
+            _fingerprint(value[k], h, depth + 1)
+    elif isinstance(value, (list, tuple)):
+        h.update(b"[")
+        for v in value:
+            _fingerprint(v, h, depth + 1)
+        h.update(b"]")
+    else:
+        h.update(repr(value).encode())
+
+
+def case_key(case: Mapping) -> str:
+    """A fingerprint of a case's :func:`simulate` keywords (the file attribute ``case_key``)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    _fingerprint(dict(case), h)
+    return h.hexdigest()[:20]
+
+
 def simulate_batch(
     cases: Sequence[Mapping],
     *,
@@ -735,7 +771,9 @@ def simulate_batch(
         A folder to write each case to as soon as it is finished, as ``case-00000.nc`` (NetCDF,
         written to a temporary name and renamed, so a file is either whole or absent). Cases
         whose file exists are not simulated again: a batch that was stopped (Ctrl-C, a killed
-        job) resumes where it was and loses nothing it had finished.
+        job) resumes where it was and loses nothing it had finished. Each file carries a
+        fingerprint of its case's keywords (attribute ``case_key``); a file of the same name
+        from other parameters stops the batch with an error instead of being returned.
     **common
         Keywords shared by all cases.
 
@@ -764,13 +802,27 @@ def simulate_batch(
 
     def one(item):
         i, c = item
+        kw = {**common, **c}
         if folder is None:
-            return simulate(**{**common, **c})
+            return simulate(**kw)
         path = folder / f"case-{i:05d}.nc"
+        key = case_key(kw)
         if path.exists():
+            import xarray as xr
+
+            with _NETCDF_LOCK, xr.open_dataset(path) as old:
+                found = old.attrs.get("case_key")
+            if found != key:
+                raise ParameterError(
+                    "out",
+                    str(folder),
+                    f"a folder of this batch's results: {path.name} there holds case {i} with "
+                    "other parameters (another batch); use a new folder or remove that one",
+                )
             return path
-        ds = simulate(**{**common, **c}).to_xarray()
+        ds = simulate(**kw).to_xarray()
         ds.attrs["case"] = i
+        ds.attrs["case_key"] = key
         tmp = folder / f".case-{i:05d}.nc.part"
         with _NETCDF_LOCK:  # the netCDF/HDF5 libraries are not thread-safe
             ds.to_netcdf(tmp)
