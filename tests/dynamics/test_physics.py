@@ -202,8 +202,13 @@ def test_zero_mesh_stiffness_enables_contact_loss_and_stops_on_free_flight(pair)
 
     with pytest.warns(ContactLossWarning), pytest.raises(IntegrationError, match=r"t = "):
         simulate(pair, faults=[gv.MissingTooth()], torque=20.0, duration=0.1)
-    with pytest.raises(IntegrationError, match="base pitch"):
+    with pytest.raises(IntegrationError, match="base pitch.*ran ahead.*lower the torque"):
         simulate(pair, faults=[gv.MissingTooth()], torque=20.0, duration=0.1, backlash=50e-6)
+    # without a back flank the gears fly apart even at a light load; with one, they run
+    with pytest.warns(ContactLossWarning), pytest.raises(IntegrationError, match="finite backlash"):
+        simulate(pair, faults=[gv.MissingTooth()], torque=2.0, duration=0.1)
+    r = simulate(pair, faults=[gv.MissingTooth()], torque=5.0, duration=0.1, backlash=50e-6)
+    assert np.all(np.isfinite(r.dte))
 
 
 def test_recording_is_anti_aliased(pair, healthy):

@@ -1157,7 +1157,8 @@ def run_kernel(
             f"the integration diverged (non-finite or runaway state) at t = {t:.6g} s of the "
             f"integration: omega_max h = {wh:.3g} (RK4 is stable below 2.8); likely causes: a "
             "step override too large, a negative or extreme stiffness or damping, or gears "
-            "flying apart after contact loss (one-sided contact, no back flank to stop them)"
+            "flying apart after contact loss (one-sided contact: give a finite backlash so that "
+            "the back flanks catch them, or lower the torque)"
         )
     return out_idx, t
 

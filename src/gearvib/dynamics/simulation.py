@@ -343,13 +343,22 @@ def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
     if bad.size == 0:
         return
     i = int(bad[0])
-    raise IntegrationError(
+    where = (
         f"the mesh deflection reaches {d[i] * 1e3:.3g} mm at t = {time_[i]:.6g} s of the "
         f"recording (t = {time_[i] + t_out0:.6g} s of the integration), beyond "
-        f"{DEFLECTION_LIMIT:g} of the base pitch ({limit * 1e3:.3g} mm) plus the backlash: the "
-        "teeth lost contact and the gears, under constant torques on their own inertias, moved "
-        "freely; the fixed contact windows of the model no longer hold (raise the load "
-        "inertias, lower the torque, or use a smaller fault)"
+        f"{DEFLECTION_LIMIT:g} of the base pitch ({limit * 1e3:.3g} mm)"
+    )
+    if d[i] > 0:
+        raise IntegrationError(
+            f"{where}: the pinion ran ahead of the gear, through a gap in the contact (a missing "
+            "or broken tooth under load), so far that the next tooth pair would touch before its "
+            "contact window opens, which this model does not represent; lower the torque (the "
+            "reference pair with a missing tooth runs to about 5 N m with backlash=50e-6)"
+        )
+    raise IntegrationError(
+        f"{where} plus the backlash: after losing contact the teeth moved apart freely, with no "
+        "back flank within reach; give a finite backlash so that the back flanks catch them "
+        "(backlash=50e-6, say), or lower the torque"
     )
 
 
