@@ -61,7 +61,7 @@ def test_config_simulation_section(tmp_path, cli):
     s = json.loads(out)
     assert s["speed_rpm"] == pytest.approx(900) and s["samples"] == 700
     ds = xr.open_dataset(tmp_path / "response.nc")
-    assert ds.attrs["antialias"].startswith("8x interval averages")
+    assert ds.attrs["antialias"].startswith("8x triangle averages")
     ds.close()
 
 

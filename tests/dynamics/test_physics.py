@@ -240,14 +240,14 @@ def fine_recording(pair, healthy):
     return simulate(pair, mesh=healthy, duration=1.0, fs=8 * 51_200)
 
 
-@pytest.mark.parametrize(("oversample", "floor"), [(4, 4e-3), (8, 8e-4)])
+@pytest.mark.parametrize(("oversample", "floor"), [(4, 5e-4), (8, 6e-5)])
 def test_recording_is_clean_up_to_0_45_fs(pair, healthy, fine_recording, oversample, floor):
     """Like a measurement system's decimation filter: over one second of the healthy pair (690
     mesh periods, 51,200 samples: every line falls on a bin) the lines that are not mesh
     harmonics, folded from above fs / 2, stay below ``floor`` of the largest harmonic up to
-    0.45 fs in every acceleration (measured 2.9e-3 and 6.3e-4; the single-stage filter this
-    replaced let 2.5e-2 through at 22.9 kHz), and the mesh harmonics up to 0.43 fs match a
-    recording at 8 fs within the interval averaging's droop (2 % at 4 fs)."""
+    0.45 fs in every acceleration (measured 3.5e-4 and 3.6e-5; interval averages instead of
+    triangles left 2.9e-3 and 6.3e-4, and the single-stage filter before them 2.5e-2), and the
+    mesh harmonics up to 0.43 fs match a recording at 8 fs within 0.2 %."""
     r = simulate(pair, mesh=healthy, duration=1.0, oversample=oversample)
     f = np.arange(r.time.size // 2 + 1)  # 1 Hz bins
     harmonic = f % 690 == 0
@@ -259,4 +259,19 @@ def test_recording_is_clean_up_to_0_45_fs(pair, healthy, fine_recording, oversam
         ref = np.abs(np.fft.rfft(fine_recording.acceleration[:, j]))[: f.size] / 8
         big = harmonic & (f < 0.43 * r.fs) & (amp > 1e-2 * top)
         ratio = amp[big] / ref[big]
-        assert np.all((ratio > 0.975) & (ratio < 1.005)), (dof, ratio.min(), ratio.max())
+        assert np.all(np.abs(ratio - 1) < 2e-3), (dof, ratio.min(), ratio.max())
+
+
+def test_no_false_shaft_order_sidebands_around_the_first_mesh_harmonic(pair, healthy, cracked):
+    """The first mesh harmonic of the pinion acceleration is 65 dB below its largest: lines
+    folded onto shaft orders near it (780 Hz = 690 + 3 x 30 Hz came from mesh harmonic 1782
+    beside a null of the interval average) looked like a crack's sidebands. With triangle
+    averages the healthy pair's are 2000 times below the cracked pair's."""
+    h = simulate(pair, mesh=healthy, duration=1.0)
+    c = simulate(pair, mesh=cracked, duration=1.0)
+
+    def sidebands(r):
+        a = np.abs(np.fft.rfft(r.signal("acc_y_p")))
+        return np.array([a[690 + s * 30] for s in (-3, -2, -1, 1, 2, 3)])
+
+    assert np.all(sidebands(h) < 1e-3 * sidebands(c))

@@ -185,37 +185,49 @@ def test_step_maps_rows_are_the_kernel_steps(pair, healthy):
 
 
 @pytest.mark.parametrize("oversample", [4, 8])
-def test_fused_filter_equals_averages_then_upfirdn_stages(oversample):
+def test_fused_filter_equals_triangle_averages_then_upfirdn_stages(oversample):
     from scipy.signal import upfirdn
 
     rng = np.random.default_rng(3)
     n, m = 5, 40
     dth = 1.0 / (oversample * 51_200.0)
     half = sim._filter_half(oversample)
-    pts = (m - 1) * oversample + 2 * half + 2
+    pts = (m - 1) * oversample + 2 * half + 3
     buf = rng.standard_normal((pts + 7, 2 * n))
     lo = 3
     p = buf[lo : lo + pts]
     q, v = p[:, :n], p[:, n:]
-    x = np.hstack(
-        [
-            0.5 * (q[1:] + q[:-1]) - dth / 12 * (v[1:] - v[:-1]),
-            (q[1:] - q[:-1]) / dth,
-            (v[1:] - v[:-1]) / dth,
-        ]
-    )
+    # interval averages of q, then the triangle (the interval average taken twice)
+    box_q = 0.5 * (q[1:] + q[:-1]) - dth / 12 * (v[1:] - v[:-1])
+    acc = (q[2:] - 2 * q[1:-1] + q[:-2]) / dth**2
+    x = np.hstack([q[1:-1] + dth**2 / 12 * acc, (box_q[1:] - box_q[:-1]) / dth, acc])
     stages = sim._halfbands(oversample)
     assert len(stages) == int(np.log2(oversample))
     for h in stages:
         # full-overlap rows of each stage: y[i] = sum_j h[j] x[2 i + j] (h symmetric)
         y = upfirdn(h, x, up=1, down=2, axis=0)[(h.size - 1) // 2 :]
         x = y[: (x.shape[0] - h.size) // 2 + 1]
-    ref = x[:m]
+    eq = sim._equaliser(oversample)
+    ref = np.stack([np.convolve(x[:, c], eq, mode="valid") for c in range(x.shape[1])], axis=1)
+    ref = ref[:m]
     out = np.full((m + 2, 3 * n), np.nan)
-    _decimate(buf, lo, m, n, dth, stages, out, 1)
+    _decimate(buf, lo, m, n, dth, stages, eq, out, 1)
     assert np.all(np.isnan(out[0])) and np.all(np.isnan(out[-1]))
     err = np.abs(out[1:-1] - ref).max(axis=0) / np.abs(ref).max(axis=0)
     assert err.max() < 1e-12, err
+
+
+@pytest.mark.parametrize("oversample", sim.OVERSAMPLE_CHOICES)
+def test_recording_is_flat_to_0_45_fs_and_stops_from_0_55_fs(oversample):
+    """Triangle averages, half-band stages and equaliser together: flat within FLATNESS up to
+    0.45 fs, 100 dB down from 0.55 fs; the equaliser is what makes it flat."""
+    f = np.linspace(0.0, 0.45, 901)
+    gain = sim.recording_response(oversample, f)
+    assert np.abs(gain - 1).max() < sim.FLATNESS
+    raw = sim.recording_response(oversample, f, equalised=False)
+    assert np.abs(raw - 1).max() > 5 * sim.FLATNESS  # the triangle's droop, corrected
+    stop = sim.recording_response(oversample, np.linspace(0.55, 3.0, 2000))
+    assert 20 * np.log10(np.abs(stop).max()) < -sim.STOPBAND_DB
 
 
 @pytest.mark.parametrize("oversample", sim.OVERSAMPLE_CHOICES)

@@ -739,41 +739,71 @@ def _kernel_linear(
 
 
 @nb.njit(cache=True, nogil=True)
-def _interval_averages(buf, lo, count, n, dth, box):
-    """Averages over the intervals between the point samples ``buf[lo + i]``, ``buf[lo + i + 1]``
-    (i < count) of [q, q'] into ``box`` as [q, q', q'']: q'' from the difference of q' and q'
-    from that of q (exact), q from the trapezoid less the Hermite correction ``dth / 12`` times
-    the difference of q' (fourth order)."""
+def _triangle_averages(buf, lo, count, n, dth, tri):
+    """Triangle-weighted averages (half-width ``dth``) centred on the points ``buf[lo + i + 1]``
+    (i < count) of [q, q'] at spacing ``dth``, into ``tri`` as [q, q', q''].
+
+    The triangle is the interval average taken twice, so each is exact from the points: q''
+    from the second difference of q, q' from the difference of the two interval averages of q
+    beside the point (each the trapezoid less the Hermite correction ``dth / 12`` times the
+    difference of q'), and q as the point plus ``dth^2 / 12`` times that q'' (fourth order).
+    """
     w12 = dth / 12.0
     inv = 1.0 / dth
+    c2 = dth * dth / 12.0
     for i in range(count):
         a = lo + i
         for c in range(n):
-            dq = buf[a + 1, c] - buf[a, c]
-            dv = buf[a + 1, n + c] - buf[a, n + c]
-            box[i, c] = 0.5 * (buf[a + 1, c] + buf[a, c]) - w12 * dv
-            box[i, n + c] = dq * inv
-            box[i, 2 * n + c] = dv * inv
+            q0 = buf[a, c]
+            q1 = buf[a + 1, c]
+            q2 = buf[a + 2, c]
+            v0 = buf[a, n + c]
+            v1 = buf[a + 1, n + c]
+            v2 = buf[a + 2, n + c]
+            acc = (q2 - 2.0 * q1 + q0) * inv * inv
+            left = 0.5 * (q0 + q1) - w12 * (v1 - v0)
+            right = 0.5 * (q1 + q2) - w12 * (v2 - v1)
+            tri[i, c] = q1 + c2 * acc
+            tri[i, n + c] = (right - left) * inv
+            tri[i, 2 * n + c] = acc
 
 
-def _decimate(buf, lo, m, n, dth, stages, out, k0):
+@nb.njit(cache=True, nogil=True)
+def _symmetric_fir(x, h, y, r0, m):
+    """``y[r0 + i] = sum_j h[j] x[i + j]`` for i < m, h symmetric of odd length, over rows."""
+    c = (h.size - 1) // 2
+    nc = x.shape[1]
+    for i in range(m):
+        j0 = i + c
+        r = r0 + i
+        w = h[c]
+        for k in range(nc):
+            y[r, k] = w * x[j0, k]
+        for d in range(1, c + 1):
+            w = h[c + d]
+            for k in range(nc):
+                y[r, k] += w * (x[j0 - d, k] + x[j0 + d, k])
+
+
+def _decimate(buf, lo, m, n, dth, stages, eq, out, k0):
     """Anti-aliased, decimated [q, q', q''] from point samples [q, q'] at ``2^len(stages) fs``.
 
     Output ``k0 + k`` (k < m) comes from the points ``buf[lo + 2^len(stages) k + l]``: their
-    interval averages (:func:`_interval_averages`), then each half-band FIR of ``stages`` in
-    turn, each halving the rate (:func:`_halfband`).
+    triangle averages (:func:`_triangle_averages`), then each half-band FIR of ``stages`` in
+    turn, each halving the rate (:func:`_halfband`), then the equaliser ``eq`` at fs that
+    flattens the pass band (:func:`_symmetric_fir`).
     """
-    counts = [m]
+    counts = [m + eq.size - 1]
     for h in stages[::-1]:
         counts.append(2 * (counts[-1] - 1) + h.size)
-    counts = counts[::-1]  # rows in front of each stage, the interval averages first
+    counts = counts[::-1]  # rows in front of each stage, the triangle averages first
     x = np.empty((counts[0], 3 * n))
-    _interval_averages(buf, lo, counts[0], n, dth, x)
+    _triangle_averages(buf, lo, counts[0], n, dth, x)
     for i, h in enumerate(stages):
-        last = i == len(stages) - 1
-        y = out if last else np.empty((counts[i + 1], 3 * n))
-        _halfband(x, h, y, k0 if last else 0, counts[i + 1])
+        y = np.empty((counts[i + 1], 3 * n))
+        _halfband(x, h, y, 0, counts[i + 1])
         x = y
+    _symmetric_fir(x, eq, out, k0, m)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -1224,10 +1254,12 @@ def warmup() -> float:
             x = np.zeros(2 * model.n)
             out = np.zeros((4, cols * model.n))
             run_kernel(model, sched, x, 0, 1, args=args, maps=m, out=out, dt_out=1e-5, out_stop=4)
-    from .simulation import OVERSAMPLE, _filter_half, _halfbands
+    from .simulation import OVERSAMPLE, _equaliser, _filter_half, _halfbands
 
-    buf = np.zeros((2 * _filter_half(OVERSAMPLE) + 2, 2 * model.n))
-    _decimate(buf, 0, 1, model.n, 1e-6, _halfbands(OVERSAMPLE), np.zeros((1, 3 * model.n)), 0)
+    buf = np.zeros((2 * _filter_half(OVERSAMPLE) + 3, 2 * model.n))
+    out = np.zeros((1, 3 * model.n))
+    eq = _equaliser(OVERSAMPLE)
+    _decimate(buf, 0, 1, model.n, 1e-6, _halfbands(OVERSAMPLE), eq, out, 0)
     mesh_terms(model, np.array([0.0, 0.1]))
     return time.perf_counter() - t0
 

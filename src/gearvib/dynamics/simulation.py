@@ -190,22 +190,24 @@ def simulate(
     settle_tolerance : float
         Decay of the slowest mode required before recording, in (0, 1).
     antialias : bool, optional
-        Record what an anti-aliased acquisition at ``fs`` would: each signal averaged over
-        intervals of ``1 / (oversample fs)`` (exact for the accelerations and velocities), then
-        low-pass filtered and decimated to ``fs`` by zero-phase half-band stages: flat to
-        0.45 fs (less the averaging's droop, 2 % at 0.45 fs with ``oversample`` 4) and 100 dB
-        down from 0.55 fs, like a measurement system's decimation filter. The band
-        0.45 .. 0.5 fs is its transition band, as on such a system.
+        Record what an anti-aliased acquisition at ``fs`` would: each signal averaged with a
+        triangle weight of half-width ``1 / (oversample fs)`` (the interval average taken
+        twice; exact for the accelerations and velocities), then low-pass filtered and
+        decimated to ``fs`` by zero-phase half-band stages and flattened by an equaliser: flat
+        within 1e-4 to 0.45 fs and 100 dB down from 0.55 fs, like a measurement system's
+        decimation filter. The band 0.45 .. 0.5 fs is its transition band, as on such a
+        system.
         Without it the signals are sampled at points, and the broadband content of the
         stiffness jumps (above fs / 2) folds into the band: for the reference pair at 51.2 kHz a
         line at 51,200 - 74 x 690 = 140 Hz, in the pinion acceleration 40 times the mesh line.
         Default: on, except with an explicit ``start`` state (recorded from exactly that state).
     oversample : {4, 8, 16, 32}
-        Rate of the averaged intervals, in multiples of ``fs`` (default 4). The averages are a
-        box filter whose weak rejection just below ``oversample fs`` lets the broadband content
-        of the stiffness jumps fold into the band: for the reference pair, lines below 0.45 fs
-        that are not mesh harmonics reach 2.9e-3 of the largest harmonic at 4, 6.3e-4 at 8
-        and 1.7e-4 at 16 (at a quarter and three quarters more time).
+        Rate of the points the triangle averages are taken from, in multiples of ``fs``
+        (default 4). The triangle rejects the broadband content of the stiffness jumps well
+        but not perfectly near multiples of ``oversample fs``, from where it folds into the
+        band: for the reference pair's accelerations, lines below 0.45 fs that are not mesh
+        harmonics reach 3.5e-4 of the largest harmonic at 4, 3.6e-5 at 8 and 4.9e-6 at 16
+        (at a quarter and three quarters more time). Interval averages (a box) left 2.9e-3 at 4.
     **overrides
         Fields of :class:`DynamicParameters` (``friction=0``, ``backlash=1e-5`` ...).
 
@@ -362,8 +364,9 @@ def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
     )
 
 
-#: Default oversampling of the anti-aliased recording: point samples at 4 fs bound the
-#: intervals that are averaged; half-band stages then filter and halve the rate down to fs.
+#: Default oversampling of the anti-aliased recording: triangle averages of point samples at
+#: 4 fs; half-band stages then filter and halve the rate down to fs, and an equaliser at fs
+#: takes out the triangle's droop.
 OVERSAMPLE = 4
 #: Oversampling factors accepted (``simulate(oversample=...)``): powers of two.
 OVERSAMPLE_CHOICES = (4, 8, 16, 32)
@@ -412,19 +415,62 @@ def _halfbands(oversample: int = OVERSAMPLE) -> tuple[np.ndarray, ...]:
     return tuple(taps)
 
 
+#: Largest deviation from a flat gain over 0 .. 0.45 fs that the equaliser leaves.
+FLATNESS = 1e-4
+
+
+def recording_response(oversample: int, f, *, equalised: bool = True) -> np.ndarray:
+    """Gain of the anti-aliased recording at frequencies ``f`` [x fs]: the triangle average
+    (sinc^2), the half-band stages and (``equalised``) the equaliser at fs."""
+    f = np.asarray(f, float)
+    gain = np.sinc(f / oversample) ** 2
+    for i, h in enumerate(_halfbands(oversample)):
+        rate = oversample / 2**i
+        k = np.arange(h.size) - (h.size - 1) // 2
+        gain = gain * np.real(np.exp(-2j * np.pi * np.outer(f / rate, k)) @ h)
+    if equalised:
+        eq = _equaliser(oversample)
+        k = np.arange(eq.size) - (eq.size - 1) // 2
+        gain = gain * np.real(np.exp(-2j * np.pi * np.outer(f, k)) @ eq)
+    return gain
+
+
+@functools.cache
+def _equaliser(oversample: int = OVERSAMPLE) -> np.ndarray:
+    """A symmetric FIR at fs that inverts the triangle's droop and the stages' ripple over
+    0 .. 0.45 fs (to :data:`FLATNESS`), by least squares on the cosine series; the shortest that
+    does, of 3 .. 41 taps."""
+    f = np.linspace(0.0, FINAL_PASS, 400)
+    target = 1.0 / recording_response(oversample, f, equalised=False)
+    # the transition band only bounded: towards the pass band's edge value, lightly weighted
+    ft = np.linspace(FINAL_PASS, 0.5, 40)
+    w = np.concatenate([np.ones(f.size), np.full(ft.size, 1e-2)])
+    grid = np.concatenate([f, ft])
+    goal = np.concatenate([target, np.full(ft.size, target[-1])])
+    for half in range(1, 21):
+        basis = np.cos(2 * np.pi * np.outer(grid, np.arange(half + 1)))
+        basis[:, 1:] *= 2.0
+        coef, *_ = np.linalg.lstsq(basis * w[:, None], goal * w, rcond=None)
+        got = basis[: f.size] @ coef
+        if np.max(np.abs(got / target - 1.0)) < 0.5 * FLATNESS:
+            break
+    return np.concatenate([coef[:0:-1], coef])
+
+
 def _filter_half(oversample: int = OVERSAMPLE) -> int:
-    """Half-length of the whole anti-aliasing filter, in intervals at ``oversample fs``."""
-    return sum((h.size - 1) // 2 * 2**i for i, h in enumerate(_halfbands(oversample)))
+    """Half-length of the whole anti-aliasing filter, in intervals at ``oversample fs``
+    (beside the triangle's own half-width of one interval)."""
+    stages = sum((h.size - 1) // 2 * 2**i for i, h in enumerate(_halfbands(oversample)))
+    return stages + (_equaliser(oversample).size - 1) // 2 * oversample
 
 
 def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None):
     """Integrate from mesh count ``mc_start`` and return the anti-aliased q, q', q'' at
     ``t_out0 + k / fs`` (k < n_out). ``marks`` are mesh counts where the state is kept.
 
-    Point samples of q and q' at ``factor fs`` bound intervals whose averages are exact for q''
-    (a velocity difference) and q' (a displacement difference) and fourth-order for q
-    (Hermite); the averages are filtered by two zero-phase half-band stages and decimated, in
-    one compiled pass (:func:`~.integrate._decimate`).
+    Point samples of q and q' at ``factor fs`` give triangle-weighted averages (the interval
+    average taken twice: exact for q'' and q', fourth-order for q), which half-band stages
+    filter and decimate to fs and an equaliser flattens (:func:`~.integrate._decimate`).
     """
     n = model.n
     t_mesh = model.mesh.mesh_angle / model.omega
@@ -432,9 +478,10 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, m
     dth = 1.0 / (factor * fs)
     if not point:
         stages = _halfbands(factor)
+        eq = _equaliser(factor)
     half = 0 if point else _filter_half(factor)
-    tp0 = t_out0 if point else t_out0 - (half + 0.5) * dth  # point j at tp0 + j dth
-    n_pts = n_out if point else (n_out - 1) * factor + 2 * half + 2
+    tp0 = t_out0 if point else t_out0 - (half + 1) * dth  # point j at tp0 + j dth
+    n_pts = n_out if point else (n_out - 1) * factor + 2 * half + 3
     if tp0 < mc_start * t_mesh - 1e-12 * t_mesh:  # pragma: no cover - guarded by the caller
         raise GearvibError("internal: anti-aliasing margin before the integration start")
     t_last = tp0 + (n_pts - 1) * dth
@@ -481,11 +528,11 @@ def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, m
             out[g0:avail] = buf[:filled]
             g0, filled, k_done = avail, 0, avail
             continue
-        k_max = min(n_out - 1, (avail - 2 * half - 2) // factor)
+        k_max = min(n_out - 1, (avail - 2 * half - 3) // factor)
         if k_max >= k_done:
-            # output k needs the points k f .. k f + 2 half + 1
+            # output k needs the points k f .. k f + 2 half + 2
             m = k_max - k_done + 1
-            _decimate(buf, k_done * factor - g0, m, n, dth, stages, out, k_done)
+            _decimate(buf, k_done * factor - g0, m, n, dth, stages, eq, out, k_done)
             k_done = k_max + 1
             keep = k_done * factor - g0
             rest = filled - keep
@@ -559,7 +606,7 @@ def _run(
     # mesh periods integrated before the recording starts, for the filter's left half
     margin = 0
     if antialias:
-        margin = math.ceil((_filter_half(factor) + 1.0) / (factor * fs) / t_mesh + 1e-9)
+        margin = math.ceil((_filter_half(factor) + 2.0) / (factor * fs) / t_mesh + 1e-9)
     if isinstance(start, str):
         if start not in ("periodic", "static"):
             raise ParameterError("start", start, "'periodic', 'static' or a state array")
@@ -690,7 +737,8 @@ def _run(
         "steps_per_mesh": sched.steps_per_mesh,
         "omega_h": sched.omega_max * sched.max_step,
         "start": start if isinstance(start, str) else "given",
-        "antialias": f"{factor}x interval averages + {len(_halfbands(factor))} half-band FIR stages"
+        "antialias": f"{factor}x triangle averages + {len(_halfbands(factor))} half-band FIR "
+        "stages + equaliser"
         if antialias
         else "none (point samples)",
         "kernel": "direct"
