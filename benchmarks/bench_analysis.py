@@ -74,9 +74,11 @@ def main() -> int:
     t_full, res = timed(lambda: gv.analyze_signal(x, FS, teeth=TEETH, shaft_hz=SHAFT_HZ))
     t_track, res_tr = timed(lambda: gv.analyze_signal(x, FS, teeth=TEETH))
     t_cubic, _ = timed(lambda: gv.time_synchronous_average(x, FS, shaft_hz=SHAFT_HZ))
-    # like with like against the linear baseline
+    # like with like against the linear baseline: linear, without the band-limited upsampling
     t_tsa, tsa = timed(
-        lambda: gv.time_synchronous_average(x, FS, shaft_hz=SHAFT_HZ, interpolation="linear")
+        lambda: gv.time_synchronous_average(
+            x, FS, shaft_hz=SHAFT_HZ, interpolation="linear", upsample=1
+        )
     )
     points = tsa.points_per_rev
     t_naive, naive = timed(lambda: naive_tsa(x, FS, SHAFT_HZ, points), repeats=3)
@@ -108,15 +110,15 @@ def main() -> int:
 
 Synthetic 23-tooth gear signal, 10 s at 51.2 kHz ({x.size} samples, {tsa.n_revolutions}
 revolutions, {points} points per revolution), one core, median of {REPEATS} after warm-up.
-Full analysis = TSA (cubic) + regular/residual/difference + raw, order and envelope spectra +
+Full analysis = TSA (4x band-limited upsampling, cubic) + regular/residual/difference + raw, order and envelope spectra +
 sideband table + all 17 indicators (`gearvib.analyze_signal`).
 
 | | median time |
 |---|---|
 | full analysis, nominal speed | {1e3 * t_full:.0f} ms (target < {1e3 * TARGET_S:.0f} ms) |
 | full analysis, speed tracked from the mesh | {1e3 * t_track:.0f} ms (target < {1e3 * TARGET_S:.0f} ms) |
-| TSA alone, linear (vectorised `np.interp`, all revolutions at once) | {1e3 * t_tsa:.1f} ms |
-| TSA alone, cubic B-spline (the default) | {1e3 * t_cubic:.1f} ms |
+| TSA alone, linear, no upsampling (vectorised `np.interp`, all revolutions at once) | {1e3 * t_tsa:.1f} ms |
+| TSA alone, the default (4x band-limited upsampling, cubic B-spline) | {1e3 * t_cubic:.1f} ms |
 | baseline: per-revolution loop, one `scipy.interpolate.interp1d` each | {1e3 * t_naive:.1f} ms |
 
 TSA speed-up over the baseline (both linear) {t_naive / t_tsa:.1f}x; largest difference between

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 import gearvib as gv
+from gearvib.signal.tsa import EDGE
 
 FS, FR, Z = 20480.0, 25.0, 23
 
@@ -22,7 +25,11 @@ def gear_signal(duration=4.0, noise=0.0, seed=0, speed=FR, chirp=0.0):
 def test_nominal_speed_recovers_waveform():
     _, _, x = gear_signal()
     tsa = gv.time_synchronous_average(x, FS, shaft_hz=FR, points_per_rev=1024)
-    assert tsa.source == "nominal" and tsa.n_revolutions == 100
+    # 100 revolutions less those within EDGE samples of either end (819.2 samples each)
+    lost = 2 * math.ceil(EDGE / (FS / FR))
+    assert tsa.source == "nominal" and tsa.n_revolutions == 100 - lost
+    every = gv.time_synchronous_average(x, FS, shaft_hz=FR, points_per_rev=1024, upsample=1)
+    assert every.n_revolutions == 100
     th = tsa.angle
     expected = (
         np.cos(Z * th) * (1 + 0.3 * np.cos(th))
@@ -43,9 +50,10 @@ def test_noise_falls_as_sqrt_of_revolutions():
     for n_rev in (16, 64, 256):
         n = int(n_rev / FR * FS) + 2
         tsa = gv.time_synchronous_average(noise[:n], FS, shaft_hz=FR, points_per_rev=256)
-        assert tsa.n_revolutions == n_rev
+        kept = n_rev - 2 * math.ceil(EDGE / (FS / FR))
+        assert tsa.n_revolutions == kept
         # the interpolated noise's own level, per point, times 1/sqrt(N)
-        expected = np.std(tsa.revolutions) / np.sqrt(n_rev)
+        expected = np.std(tsa.revolutions) / np.sqrt(kept)
         assert np.std(tsa.average) == pytest.approx(expected, rel=0.15)
 
 
@@ -148,3 +156,28 @@ def test_bad_parameters(kwargs, name):
     with pytest.raises(gv.ParameterError) as info:
         gv.time_synchronous_average(x, FS, **kwargs)
     assert info.value.name == name
+
+
+def test_band_limited_upsampling_removes_false_sidebands_of_a_simulated_acceleration():
+    """The healthy reference pair's pinion acceleration at 51.2 kHz (1706.7 samples per
+    revolution): the interpolation error of its strong high mesh harmonics, changing from tooth
+    to tooth, averaged into sidebands around the first mesh harmonic (65 dB below the largest)
+    as strong as a 1.5 mm crack's. With the default 4x band-limited upsampling they fall 20 dB
+    below the crack's, which stay where they are."""
+    import warnings
+
+    pair = gv.examples.reference_pair()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gv.FittedRangeWarning)
+        healthy = gv.simulate(pair, duration=2.0)
+        cracked = gv.simulate(pair, duration=2.0, faults=[gv.RootCrack(depth=1.5e-3)])
+
+    def sidebands_db(r, **kw):
+        tsa = gv.time_synchronous_average(r.signal("acc_y_p"), r.fs, shaft_hz=30.0, **kw)
+        a = np.abs(np.fft.rfft(tsa.average))
+        return 20 * np.log10(max(a[23 + s] for s in (-3, -2, -1, 1, 2, 3)) / a[23])
+
+    crack = sidebands_db(cracked)
+    assert crack == pytest.approx(-48.0, abs=1.5)
+    assert sidebands_db(healthy) < crack - 15
+    assert sidebands_db(healthy, upsample=1) > crack - 8  # without it: no margin at all

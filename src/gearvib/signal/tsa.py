@@ -473,6 +473,25 @@ def estimate_shaft_speed(
 # resampling and averaging
 
 
+#: Band-limited upsampling before the angular resampling's interpolation, and the samples at
+#: each end of the signal whose revolutions are then left out.
+UPSAMPLE, EDGE = 4, 1024
+
+
+def _upsample(x: np.ndarray, factor: int) -> np.ndarray:
+    """``x`` at ``factor`` times its rate by zero-padding its FFT (band-limited and periodic:
+    exact on the samples, ringing only near the ends, where the wrap joins them)."""
+    from scipy import fft as sfft
+
+    n = x.size
+    spec = sfft.rfft(x)
+    big = np.zeros(n * factor // 2 + 1, dtype=complex)
+    big[: spec.size] = spec
+    if n % 2 == 0:  # the Nyquist bin of an even length stands for +fs/2 and -fs/2
+        big[n // 2] *= 0.5
+    return sfft.irfft(big, n * factor) * factor
+
+
 def _default_points(fs: float, shaft_hz: float) -> int:
     return int(2 ** math.ceil(math.log2(max(fs / shaft_hz, 16))))
 
@@ -485,6 +504,8 @@ def angular_resample(
     points_per_rev: int,
     *,
     interpolation: str = "cubic",
+    upsample: int = UPSAMPLE,
+    edge: int = EDGE,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Resample a signal onto a fixed number of points per shaft revolution.
 
@@ -505,10 +526,23 @@ def angular_resample(
     points_per_rev : int
         Samples per revolution of the output, >= 4.
     interpolation : {"cubic", "linear"}
-        Interpolation of the signal between its samples (cubic: B-spline, the default). Linear
-        interpolation of a signal with strong content near fs / 2 (a simulated acceleration)
-        leaves images that average into false sidebands: for the healthy reference pair's
-        pinion acceleration, -4 dB at mesh order 23 + 3 with linear, below -37 dB with cubic.
+        Interpolation of the signal between its (upsampled) samples: cubic B-spline (the
+        default) or linear. A signal with strong content towards fs / 2 (a gear acceleration)
+        is interpolated with an error that depends on where the target falls between samples;
+        when the samples per revolution are not an integer, that error changes from tooth to
+        tooth and averages into false sidebands. For the healthy reference pair's pinion
+        acceleration at 51.2 kHz (1706.7 samples per revolution; its first mesh harmonic 65 dB
+        below its largest), over 1 s, the sidebands around the first mesh harmonic reach -4 dB
+        of it with linear interpolation, -37 dB with the cubic spline alone, and -59 dB with the
+        cubic spline after the default 4x band-limited upsampling (-73 dB over 5 s); a 1.5 mm
+        crack's are at -48 dB.
+    upsample : int
+        Band-limited upsampling before the interpolation (zero-padded FFT), in [1, 64]
+        (default 4; 1: none).
+    edge : int
+        With ``upsample`` > 1, revolutions within ``edge`` samples of either end of the signal
+        are left out (default 1024), where the FFT's periodic wrap rings; all are kept if none
+        would remain.
 
     Returns
     -------
@@ -520,6 +554,8 @@ def angular_resample(
     x = as_signal(x)
     fs = check_fs(fs)
     p = check_integer("points_per_rev", points_per_rev, 4)
+    up = check_integer("upsample", upsample, 1, 64)
+    edge = check_integer("edge", edge, 0)
     if interpolation not in ("linear", "cubic"):
         raise ParameterError("interpolation", interpolation, "'linear' or 'cubic'")
     tk = np.asarray(knot_times, dtype=float)
@@ -530,19 +566,26 @@ def angular_resample(
     if np.any(np.diff(tk) <= 0) or np.any(np.diff(ak) < 0):
         raise ParameterError("knot_times", "non-monotonic knots", "increasing times and angles")
     t_end = (x.size - 1) / fs
-    # restrict the knots' angle range to the signal's duration
-    a_start = float(np.interp(max(tk[0], 0.0), tk, ak))
-    a_stop = float(np.interp(min(tk[-1], t_end), tk, ak))
     two_pi = 2 * np.pi
-    r0 = math.ceil(a_start / two_pi - 1e-9)
-    # a revolution is complete when its last point, 1/p short of the next one, is covered
-    r1 = math.floor(a_stop / two_pi + 1.0 / p + 1e-9)
+
+    def revolutions(margin: float) -> tuple[int, int]:
+        # the knots' angle range within the signal's duration (less a margin at each end)
+        a_start = float(np.interp(max(tk[0], margin), tk, ak))
+        a_stop = float(np.interp(min(tk[-1], t_end - margin), tk, ak))
+        # a revolution is complete when its last point, 1/p short of the next one, is covered
+        return math.ceil(a_start / two_pi - 1e-9), math.floor(a_stop / two_pi + 1.0 / p + 1e-9)
+
+    r0, r1 = revolutions(edge / fs if up > 1 else 0.0)
+    if r1 - r0 < 1:
+        r0, r1 = revolutions(0.0)
     n_rev = r1 - r0
     if n_rev < 1:
         raise ParameterError("signal", f"{x.size / fs:g} s", "at least one complete revolution")
     target = two_pi * (r0 + np.arange(n_rev * p) / p)
     times = np.interp(target, ak, tk)
-    pos = np.clip(times * fs, 0.0, x.size - 1)
+    if up > 1:
+        x = _upsample(x, up)
+    pos = np.clip(times * fs * up, 0.0, x.size - 1)
     if interpolation == "linear":
         values = np.interp(pos, np.arange(x.size, dtype=float), x)
     else:
@@ -561,6 +604,7 @@ def time_synchronous_average(
     teeth: int | None = None,
     points_per_rev: int | None = None,
     interpolation: str = "cubic",
+    upsample: int = UPSAMPLE,
     tacho_threshold: float | None = None,
     track_speed: bool = False,
 ) -> TSAResult:
@@ -595,6 +639,8 @@ def time_synchronous_average(
         so that no bandwidth is lost.
     interpolation : {"cubic", "linear"}
         Interpolation of the signal at the resampling times (see :func:`angular_resample`).
+    upsample : int
+        Band-limited upsampling before it (see :func:`angular_resample`; default 4).
     tacho_threshold : float, optional
         Threshold for the pulse detection.
     track_speed : bool
@@ -655,7 +701,9 @@ def time_synchronous_average(
         tk, ak, speed = est.time, est.angle, est.shaft_hz
     if points_per_rev is None:
         points_per_rev = _default_points(fs, speed)
-    revs, starts = angular_resample(x, fs, tk, ak, points_per_rev, interpolation=interpolation)
+    revs, starts = angular_resample(
+        x, fs, tk, ak, points_per_rev, interpolation=interpolation, upsample=upsample
+    )
     if source != "nominal" and starts.size > 1:
         period = float(np.mean(np.diff(starts)))
         speed = 1.0 / period if period > 0 else speed
