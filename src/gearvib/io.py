@@ -44,6 +44,7 @@ __all__ = [
     "read_uff",
     "write_csv",
     "SIGNAL_FORMATS",
+    "read_netcdf",
 ]
 
 SIGNAL_FORMATS: dict[str, str] = {
@@ -57,6 +58,8 @@ SIGNAL_FORMATS: dict[str, str] = {
     ".tdms": "tdms",
     ".uff": "uff",
     ".unv": "uff",
+    ".nc": "netcdf",
+    ".zarr": "netcdf",
 }
 
 _FS_KEYS = (
@@ -509,6 +512,74 @@ def read_uff(path: str | Path, *, fs: float | None = None, channels: Channels = 
     )
 
 
+#: Order of the channels of a simulated response: what a sensor measures first.
+_KINDS = (("acceleration", "acc", "/s^2"), ("velocity", "vel", "/s"), ("displacement", "disp", ""))
+
+
+def read_netcdf(path: str | Path, *, fs: float | None = None, channels: Channels = None) -> Signal:
+    """Read a NetCDF (``.nc``) or Zarr (``.zarr``) file that gearvib wrote.
+
+    A simulated response (``gearvib simulate``, :meth:`Response.to_xarray`) gives the channels
+    ``acc_<dof>``, ``vel_<dof>`` and ``disp_<dof>`` of every DOF, the casing sensor's
+    acceleration first (``acc_y_h`` with a housing, else ``acc_y_p``), then ``dte``,
+    ``mesh_force`` and the other time series; a :meth:`Signal.to_xarray` file gives its own
+    channels. The sampling rate is the file's ``fs`` attribute, or the time coordinate's step.
+    """
+    import xarray as xr
+
+    path = Path(path)
+    try:
+        if path.is_dir() or path.name.lower().endswith(".zarr"):
+            ds = xr.open_zarr(path)
+        else:
+            ds = xr.open_dataset(path)
+    except Exception as exc:  # netCDF4, h5netcdf and zarr raise many kinds of errors
+        raise DataFileError(f"{path}: not a readable NetCDF/Zarr file ({exc})") from None
+    with ds:
+        names: list[str] = []
+        units: list[str] = []
+        cols: list[np.ndarray] = []
+        if "signal" in ds and ds["signal"].dims == ("time", "channel"):
+            da = ds["signal"]
+            names = [str(c) for c in da["channel"].values]
+            unit = da["unit"].values if "unit" in da.coords else [""] * len(names)
+            units = [str(u) for u in unit]
+            cols = [np.asarray(da.values[:, i], float) for i in range(len(names))]
+        elif "acceleration" in ds and "dof" in ds.dims:
+            dofs = [str(d) for d in ds["dof"].values]
+            first = "y_h" if "y_h" in dofs else "y_p"
+            order = [first] + [d for d in dofs if d != first]
+            for var, prefix, suffix in _KINDS:
+                if var not in ds:
+                    continue
+                values = np.asarray(ds[var].values, float)
+                for d in order:
+                    base = "rad" if d.startswith("theta") else "m"
+                    names.append(f"{prefix}_{d}")
+                    units.append(base + suffix)
+                    cols.append(values[:, dofs.index(d)])
+            for var in ds.data_vars:
+                if ds[var].dims == ("time",):
+                    names.append(str(var))
+                    units.append(str(ds[var].attrs.get("units", "")))
+                    cols.append(np.asarray(ds[var].values, float))
+        else:
+            raise DataFileError(
+                f"{path}: no gearvib signal in the file (expected a 'signal' variable on "
+                "(time, channel) or a simulated response with 'acceleration' on (time, dof))"
+            )
+        fs_file = ds.attrs.get("fs")
+        if fs_file is None and "signal" in ds:
+            fs_file = ds["signal"].attrs.get("fs")
+        if fs_file is None and "time" in ds.coords:
+            fs_file = _fs_from_time(np.asarray(ds["time"].values, float), path)
+        meta = {"format": "netcdf", **{k: v for k, v in ds.attrs.items() if isinstance(v, str)}}
+    data = np.column_stack(cols) if cols else np.zeros((0, 0))
+    return _finish(
+        path, data, fs_file, fs, names, units, channels, meta, "no fs attribute or time axis"
+    )
+
+
 def _fmt_of(path: Path, format: str | None) -> str:
     if format is not None:
         if format not in set(SIGNAL_FORMATS.values()):
@@ -538,8 +609,8 @@ def read_signal(
         Sampling rate [Hz]; needed when the file has none, overrides the file's otherwise.
     channels : str, int or sequence, optional
         Channels to keep; default all.
-    format : {"csv", "mat", "wav", "tdms", "uff"}, optional
-        Override the extension.
+    format : {"csv", "mat", "wav", "tdms", "uff", "netcdf"}, optional
+        Override the extension (``netcdf`` reads ``.nc`` and ``.zarr``: gearvib's own output).
 
     Raises
     ------
@@ -559,5 +630,6 @@ def read_signal(
         "wav": read_wav,
         "tdms": read_tdms,
         "uff": read_uff,
+        "netcdf": read_netcdf,
     }[_fmt_of(path, format)]
     return reader(path, fs=fs, channels=channels)

@@ -181,3 +181,15 @@ def test_channel_options_that_cannot_apply_are_refused(cli, tmp_path):
     gv.write_csv(path, gv.Signal(np.arange(64.0)[:, None], 51200.0, ("acc",)))
     code, _, err = cli("analyze", str(path), "--teeth", "23", "--tacho", "acc", "--no-plot")
     assert code == 2 and "--tacho" in err and "Traceback" not in err
+
+
+def test_analyze_reads_what_simulate_wrote(cli, tmp_path):
+    code, _, err = cli("simulate", "--duration", "0.2s", "--no-plot", "-o", str(tmp_path))
+    assert code == 0, err
+    code, out, err = cli(
+        "analyze", str(tmp_path / "response.nc"), "--teeth", "23", "--shaft-hz", "30",
+        "--json", "--no-plot", "-o", str(tmp_path / "a"),
+    )  # fmt: skip
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["channel"] == "acc_y_p" and s["fs"] == 51_200.0 and s["n_revolutions"] >= 4

@@ -205,3 +205,40 @@ def test_uff58_roundtrip(tmp_path, data):
     assert r.channels == ("acc0", "acc1")
     assert r.units[0] == "m/s^2"
     np.testing.assert_allclose(r.data, data[:, :2], rtol=1e-5, atol=1e-6)
+
+
+def test_netcdf_and_zarr_of_a_simulated_response(tmp_path):
+    """``gearvib simulate`` writes NetCDF or Zarr; ``read_signal`` (and ``gearvib analyze``)
+    reads them back, the casing sensor's acceleration first."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = gv.simulate(duration=0.05, housing=gv.dynamics.Housing())
+        ds = r.to_xarray()
+        ds.to_netcdf(tmp_path / "r.nc")
+        ds.to_zarr(tmp_path / "r.zarr")
+    for name in ("r.nc", "r.zarr"):
+        sig = gv.read_signal(tmp_path / name)
+        assert sig.fs == r.fs and sig.data.shape[0] == r.time.size
+        assert sig.channels[0] == "acc_y_h" and sig.units[0] == "m/s^2"
+        for ch in ("acc_y_h", "vel_theta_p", "disp_x_g", "dte", "mesh_force"):
+            np.testing.assert_array_equal(sig.select([ch]).data[:, 0], r.signal(ch))
+    assert gv.read_signal(tmp_path / "r.nc", channels=["dte"]).channels == ("dte",)
+
+
+def test_netcdf_of_a_signal_and_of_something_else(tmp_path, data):
+    import xarray as xr
+
+    sig = gv.Signal(data, 1000.0, ("a", "b", "c"), ("m/s^2", "V", ""))
+    sig.to_xarray().to_netcdf(tmp_path / "s.nc")
+    back = gv.read_signal(tmp_path / "s.nc")
+    assert back.channels == ("a", "b", "c") and back.units == ("m/s^2", "V", "")
+    assert back.fs == 1000.0
+    np.testing.assert_array_equal(back.data, sig.data)
+    xr.Dataset({"x": ("n", np.arange(3.0))}).to_netcdf(tmp_path / "other.nc")
+    with pytest.raises(DataFileError, match="no gearvib signal"):
+        gv.read_signal(tmp_path / "other.nc")
+    (tmp_path / "junk.nc").write_bytes(b"not netcdf at all")
+    with pytest.raises(DataFileError, match="not a readable NetCDF"):
+        gv.read_signal(tmp_path / "junk.nc")
