@@ -203,3 +203,10 @@ def test_out_must_be_a_folder(tmp_path, cli):
     target.write_text("x")
     code, _, err = cli("stiffness", "--out", str(target))
     assert code == 2 and "--out" in err
+
+
+def test_a_fault_without_its_required_fields_names_them(cli, tmp_path):
+    code, _, err = cli("stiffness", "--fault", "pit:length=0.7mm", "-o", str(tmp_path))
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 2 and len(lines) == 1
+    assert "pit.width" in lines[0] and "pit needs width, depth" in lines[0]

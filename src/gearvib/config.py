@@ -307,11 +307,21 @@ def fault_from_spec(kind: str, fields: dict[str, Any], source: str = "fault"):
             kw[key] = parse_quantity(value, "none", name)
         else:
             kw[key] = str(value)
-    try:
-        return cls(**kw)
-    except TypeError as exc:  # a required field is missing
-        missing = str(exc).split("argument")[-1].strip(": '")
-        raise ParameterError(f"{cls.kind}.{missing}", None, "a value (required)") from None
+    required = [
+        f.name
+        for f in dataclasses.fields(cls)
+        if f.init
+        and f.default is dataclasses.MISSING
+        and f.default_factory is dataclasses.MISSING
+        and f.name not in kw
+    ]
+    if required:
+        raise ParameterError(
+            f"{cls.kind}.{required[0]}",
+            None,
+            f"a value: {cls.kind} needs {', '.join(required)}",
+        )
+    return cls(**kw)
 
 
 def parse_fault(text: str):

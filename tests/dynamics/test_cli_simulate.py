@@ -75,6 +75,8 @@ def test_config_simulation_section(tmp_path, cli):
         (["--signal", "nosuch", "--duration", "0.04s"], "signal"),
         (["--format", "hdf9"], "--format"),
         (["--oversample", "3"], "oversample"),
+        (["--oversample", "abc"], "--oversample = 'abc'"),
+        (["--backlash", "-1um"], "--backlash"),
     ],
 )
 def test_bad_input_fails_with_one_line(tmp_path, cli, args, word):
@@ -101,3 +103,34 @@ def test_a_bare_speed_is_rpm(cli, tmp_path):
         "-o", str(tmp_path),
     )  # fmt: skip
     assert code == 0 and json.loads(out)["speed_rpm"] == pytest.approx(900.0)
+
+
+@pytest.mark.parametrize(
+    ("table", "word"),
+    [
+        ('speed = "-5rpm"', "c.toml: simulation.speed = -5.0"),
+        ("friction = 0.9", "c.toml: simulation.friction = 0.9"),
+        ("support_stiffness = -1", "c.toml: simulation.support_stiffness = -1.0"),
+        ("housing = {mass = -1}", "c.toml: simulation.housing.mass"),
+        ('signal = "nosuch"\nduration = "0.05s"', "c.toml: simulation.signal = 'nosuch'"),
+        ("oversample = 5", "c.toml: simulation.oversample = 5"),
+    ],
+)
+def test_bad_config_values_name_the_file_and_key(tmp_path, cli, table, word):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(f"[simulation]\n{table}\n")
+    code, _, err = cli("simulate", "--config", str(cfg), "--no-plot", "-o", str(tmp_path))
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 2 and len(lines) == 1 and word in lines[0], err
+
+
+def test_infinite_backlash_and_a_flag_over_the_config(tmp_path, cli):
+    code, out, err = cli(
+        "simulate", "--backlash", "inf", "--duration", "0.05s", "--json", "--no-plot",
+        "-o", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0, err
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[simulation]\nspeed = "-5rpm"\n')
+    code, _, err = cli("simulate", "--config", str(cfg), "--speed", "-7rpm", "-o", str(tmp_path))
+    assert code == 2 and "--speed = -7.0" in err  # the flag's value is the one refused

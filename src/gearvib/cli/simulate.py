@@ -41,6 +41,34 @@ def _settings(config: Path | None):
     return pair_from_config(cfg), cfg, faults
 
 
+#: simulate()'s and DynamicParameters' names of what [simulation] keys and flags set.
+_KEYS = {
+    "speed_rpm": "speed",
+    "torque": "torque",
+    "duration": "duration",
+    "fs": "fs",
+    "step": "step",
+    "oversample": "oversample",
+    "backlash": "backlash",
+    "signal": "signal",
+}
+
+
+def _renamed(exc: ParameterError, named, config: Path | None) -> ParameterError:
+    """The error under the name the user wrote: a flag, or the config file's key."""
+    name = exc.name
+    if name.startswith("--") or ": simulation." in name:
+        return exc
+    if name in _KEYS:
+        return ParameterError(named(_KEYS[name]), exc.value, exc.allowed)
+    if config is not None:  # keys only the config sets: friction, supports, housing ...
+        head, _, rest = name.partition(".")
+        if head in ("pinion_support", "gear_support"):  # from support_stiffness / _damping
+            name = "support_" + rest.split("_")[0]
+        return ParameterError(f"{config.name}: simulation.{name}", exc.value, exc.allowed)
+    return exc
+
+
 def simulate(
     config: Annotated[
         Path | None,
@@ -86,7 +114,7 @@ def simulate(
         ),
     ] = True,
     oversample: Annotated[
-        int | None,
+        str | None,
         typer.Option(
             help="Rate of the anti-aliasing's interval averages, x fs: 4 (default), 8, 16 or "
             "32; higher folds less of the broadband content into the band, at more cost."
@@ -106,40 +134,69 @@ def simulate(
     faults += [parse_fault(s) for s in (fault or [])]
     if fmt not in ("netcdf", "zarr"):
         raise ParameterError("--format", fmt, "netcdf or zarr")
-    speed_v = parse_quantity(speed or sc.speed, "speed", "--speed")  # rad/s
-    speed_rpm = check_range(
-        "--speed", speed_v * 60 / (2 * math.pi), 0.0, 1e5, high_inclusive=True, unit="rpm"
-    )
-    kw = {
-        "speed_rpm": speed_rpm,
-        "torque": parse_quantity(torque or sc.torque, "torque", "--torque"),
-        "duration": parse_quantity(duration or sc.duration, "time", "--duration"),
-        "fs": parse_quantity(fs or sc.fs, "frequency", "--fs"),
+    flags = {
+        "speed": speed,
+        "torque": torque,
+        "duration": duration,
+        "fs": fs,
+        "step": step,
+        "backlash": backlash,
+        "oversample": oversample,
+        "signal": signal,
     }
-    if not antialias:
-        kw["antialias"] = False
-    kw["oversample"] = oversample if oversample is not None else sc.oversample
-    st = step if step is not None else sc.step
-    if st is not None:
-        kw["step"] = parse_quantity(st, "time", "--step")
-    bl = backlash if backlash is not None else sc.backlash
-    housing = None if sc.housing is None else Housing(**sc.housing)
-    params = DynamicParameters(
-        support_stiffness=parse_quantity(sc.support_stiffness, "stiffness", "support_stiffness"),
-        support_damping=parse_quantity(sc.support_damping, "damping", "support_damping"),
-        friction=sc.friction,
-        mesh_damping_ratio=sc.mesh_damping_ratio,
-        mesh_damping=None
-        if sc.mesh_damping is None
-        else parse_quantity(sc.mesh_damping, "damping", "mesh_damping"),
-        backlash=None if bl is None else parse_quantity(bl, "length", "--backlash"),
-        housing=housing,
-    )
-    sig = signal or sc.signal
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        resp = run(pair, faults=faults, parameters=params, **kw)
-    resp.signal(sig)  # a bad name fails here, before anything is written
+
+    def named(key: str) -> str:
+        # errors name the flag when one was given, else the config file's key
+        if flags.get(key) is not None or config is None:
+            return f"--{key}"
+        return f"{config.name}: simulation.{key}"
+
+    def value(key: str):
+        return flags[key] if flags.get(key) is not None else getattr(sc, key)
+
+    try:
+        speed_v = parse_quantity(value("speed"), "speed", named("speed"))  # rad/s
+        speed_rpm = check_range(
+            named("speed"), speed_v * 60 / (2 * math.pi), 0.0, 1e5, high_inclusive=True, unit="rpm"
+        )
+        kw = {
+            "speed_rpm": speed_rpm,
+            "torque": parse_quantity(value("torque"), "torque", named("torque")),
+            "duration": parse_quantity(value("duration"), "time", named("duration")),
+            "fs": parse_quantity(value("fs"), "frequency", named("fs")),
+        }
+        if not antialias:
+            kw["antialias"] = False
+        ov = value("oversample")
+        try:
+            kw["oversample"] = int(str(ov))
+        except ValueError:
+            raise ParameterError(named("oversample"), ov, "one of 4, 8, 16, 32") from None
+        if value("step") is not None:
+            kw["step"] = parse_quantity(value("step"), "time", named("step"))
+        bl = value("backlash")
+        if bl is not None:
+            text = str(bl).strip().lower()
+            bl = math.inf if text in ("inf", "infinity") else parse_quantity(bl, "length", "")
+        housing = None if sc.housing is None else Housing(**sc.housing)
+        params = DynamicParameters(
+            support_stiffness=parse_quantity(sc.support_stiffness, "stiffness", ""),
+            support_damping=parse_quantity(sc.support_damping, "damping", ""),
+            friction=sc.friction,
+            mesh_damping_ratio=sc.mesh_damping_ratio,
+            mesh_damping=None
+            if sc.mesh_damping is None
+            else parse_quantity(sc.mesh_damping, "damping", ""),
+            backlash=bl,
+            housing=housing,
+        )
+        sig = value("signal")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            resp = run(pair, faults=faults, parameters=params, **kw)
+        resp.signal(sig)  # a bad name fails here, before anything is written
+    except ParameterError as exc:
+        raise _renamed(exc, named, config) from None
     out.mkdir(parents=True, exist_ok=True)
     ds = resp.to_xarray()
     if fmt == "zarr":
