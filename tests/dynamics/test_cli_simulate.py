@@ -87,9 +87,15 @@ def test_bad_input_fails_with_one_line(tmp_path, cli, args, word):
     assert not (tmp_path / "response.nc").exists()
 
 
-def test_sampling_below_twice_the_mesh_frequency_is_refused(cli, tmp_path):
-    code, _, err = cli("simulate", "--fs", "100Hz", "--no-plot", "--out", str(tmp_path))
-    assert code == 2 and "fs = 100" in err and "1380" in err
+def test_sampling_that_cannot_resolve_the_mesh_frequency_is_refused(cli, tmp_path):
+    # anti-aliased: the 690 Hz mesh frequency must lie in the flat band, below 0.45 fs
+    code, _, err = cli("simulate", "--fs", "1400Hz", "--no-plot", "--out", str(tmp_path))
+    assert code == 2 and "fs = 1400" in err and "1533.33" in err
+    # point samples: above twice it
+    code, _, err = cli(
+        "simulate", "--fs", "1300Hz", "--no-antialias", "--no-plot", "--out", str(tmp_path)
+    )
+    assert code == 2 and "fs = 1300" in err and "1380" in err
 
 
 def test_a_bare_speed_is_rpm(cli, tmp_path):

@@ -210,3 +210,19 @@ def test_assembled_model_also_refuses_fs_below_twice_the_mesh_frequency(pair):
     model = build_model(pair, mesh_stiffness(pair), speed_rpm=1800, torque=20)
     with pytest.raises(ParameterError, match="fs = 100"):
         simulate_model(model, fs=100.0)
+
+
+def test_faults_are_recorded_as_json(pair):
+    import json
+
+    import gearvib as gv
+
+    faults = [gv.RootCrack(depth=1.5e-3), gv.Pitting(area_fraction=0.05, seed=3)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = simulate(pair, faults=faults, duration=0.05)
+    got = json.loads(r.metadata["faults_json"])
+    assert [d["type"] for d in got] == [f.kind for f in faults]
+    assert got[0]["depth"] == 1.5e-3 and got[1]["seed"] == 3 and got[1]["area_fraction"] == 0.05
+    assert json.loads(r.to_xarray().attrs["faults_json"]) == got
+    assert json.loads(simulate(pair, duration=0.05).metadata["faults_json"]) == []

@@ -100,7 +100,8 @@ def simulate(
     signal: Annotated[
         str | None,
         typer.Option(
-            help="Signal for the summary and figure (dte, mesh_force, acc_y_p, sensor ...)."
+            help="Signal for the summary and figure (dte, mesh_force, acc_y_p ...; sensor: "
+            "the casing accelerometer, acc_y_h with a housing, else acc_y_p)."
         ),
     ] = None,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")] = Path("gearvib-out"),

@@ -168,7 +168,9 @@ def simulate(
     duration : float
         Recorded duration [s], at least one pinion revolution.
     fs : float
-        Output sampling rate [Hz], in (0, 1e7] (default 51,200).
+        Output sampling rate [Hz], up to 1e7 (default 51,200): at least the mesh frequency over
+        0.45 (the anti-aliased recording's flat band), or above twice it with ``antialias``
+        False.
     parameters : DynamicParameters, optional
         Supports, friction, damping, backlash, transmission error, housing.
     mesh : MeshStiffness, optional
@@ -247,7 +249,7 @@ def simulate(
         params = dataclasses.replace(params, **overrides)
     speed_rpm = check_range("speed_rpm", speed_rpm, 0.0, 1e5, high_inclusive=True, unit="rpm")
     mesh_hz = speed_rpm / 60.0 * pair.pinion.teeth if isinstance(pair, GearPair) else 0.0
-    fs = _check_fs(fs, mesh_hz)
+    fs = _check_fs(fs, mesh_hz, antialias if antialias is not None else isinstance(start, str))
     t_rev = 60.0 / speed_rpm
     duration = check_range("duration", duration, 0.0, 1e5, unit="s")
     if duration < t_rev * (1 - 1e-9):
@@ -283,9 +285,13 @@ def simulate(
     )
 
 
-def _check_fs(fs, mesh_hz: float) -> float:
-    """The recording must resolve the mesh frequency: fs above twice it (Nyquist)."""
-    return check_range("fs", fs, 2.0 * mesh_hz, 1e7, high_inclusive=True, unit="Hz")
+def _check_fs(fs, mesh_hz: float, antialias) -> float:
+    """The recording must resolve the mesh frequency: above twice it (Nyquist) with point
+    samples, and within the anti-aliased recording's flat band (0.45 fs) otherwise."""
+    if antialias is False:
+        return check_range("fs", fs, 2.0 * mesh_hz, 1e7, high_inclusive=True, unit="Hz")
+    low = mesh_hz / FINAL_PASS
+    return check_range("fs", fs, low, 1e7, low_inclusive=True, high_inclusive=True, unit="Hz")
 
 
 def simulate_model(
@@ -308,7 +314,11 @@ def simulate_model(
     t_wall = time.perf_counter()
     if not isinstance(model, DynamicModel):
         raise ParameterError("model", type(model).__name__, "a gearvib.dynamics.DynamicModel")
-    fs = _check_fs(fs, model.omega / (2 * math.pi) * model.pair.pinion.teeth)
+    fs = _check_fs(
+        fs,
+        model.omega / (2 * math.pi) * model.pair.pinion.teeth,
+        antialias if antialias is not None else isinstance(start, str),
+    )
     duration = check_range("duration", duration, 0.0, 1e5, unit="s")
     t_rev = 2 * math.pi / model.omega
     if duration < t_rev * (1 - 1e-9):
@@ -328,6 +338,27 @@ def simulate_model(
         antialias=antialias,
         oversample=oversample,
     )
+
+
+def _faults_json(faults) -> str:
+    """The faults as JSON: a list of ``{"type": ..., field: value}`` (SI units), for databases."""
+    import json
+
+    out = []
+    for f in faults:
+        if dataclasses.is_dataclass(f):
+            d = {"type": getattr(f, "kind", type(f).__name__)}
+            for fld in dataclasses.fields(f):
+                v = getattr(f, fld.name)
+                if isinstance(v, np.ndarray):
+                    v = v.tolist()
+                elif not isinstance(v, (int, float, str, bool, type(None), list, tuple)):
+                    v = repr(v)
+                d[fld.name] = v
+            out.append(d)
+        else:
+            out.append({"type": type(f).__name__, "repr": repr(f)})
+    return json.dumps(out)
 
 
 #: Largest mesh deflection, beyond the backlash, the model accepts, as a fraction of the base
@@ -727,6 +758,7 @@ def _run(
         "shaft_frequency": omega / (2 * math.pi),
         "mesh_frequency": omega / (2 * math.pi) * model.pair.pinion.teeth,
         "faults": "; ".join(f.label() if hasattr(f, "label") else repr(f) for f in faults),
+        "faults_json": _faults_json(faults),
         "mesh_damping": c_m,
         "friction": mesh.friction,
         "backlash": "none" if mesh.backlash is None else float(mesh.backlash),
