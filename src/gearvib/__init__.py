@@ -20,14 +20,12 @@ Errors
     ParameterError, GearvibError, FittedRangeWarning
 """
 
+import importlib as _importlib
+
 from . import errors, examples, units
-from .dynamics import DynamicParameters, Housing, simulate, simulate_batch
 from .errors import FittedRangeWarning, GearvibError, ParameterError
 from .geometry import Gear, GearPair, ToothProfile
-from .io import *  # noqa: F403
 from .materials import STEEL, Material
-from .response import Response
-from .signal import *  # noqa: F403
 from .stiffness import (
     BrokenTooth,
     Chipping,
@@ -44,3 +42,50 @@ from .stiffness import (
 )
 
 __version__ = "0.1.0.dev0"
+
+# The dynamics (numba) and the signal analysis and readers (scipy.signal, about a second to
+# import) load on first use, so that ``gearvib --help`` and the mesh-stiffness work start fast.
+_LAZY_NAMES = {
+    "DynamicParameters": "dynamics",
+    "Housing": "dynamics",
+    "simulate": "dynamics",
+    "simulate_batch": "dynamics",
+    "Response": "response",
+}
+_LAZY_STAR = ("signal", "io")  # every name in their __all__
+_SUBMODULES = {
+    "cli",
+    "config",
+    "dynamics",
+    "io",
+    "plotting",
+    "plotting_dynamics",
+    "plotting_signal",
+    "response",
+    "signal",
+    "standards",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY_NAMES:
+        value = getattr(_importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
+    elif name in _SUBMODULES:
+        value = _importlib.import_module(f".{name}", __name__)
+    else:
+        for mod in _LAZY_STAR:
+            module = _importlib.import_module(f".{mod}", __name__)
+            if name in getattr(module, "__all__", ()):
+                value = getattr(module, name)
+                break
+        else:
+            raise AttributeError(f"module 'gearvib' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    names = set(globals()) | set(_LAZY_NAMES) | _SUBMODULES
+    for mod in _LAZY_STAR:
+        names |= set(getattr(_importlib.import_module(f".{mod}", __name__), "__all__", ()))
+    return sorted(names)
