@@ -54,6 +54,22 @@ _KEYS = {
 }
 
 
+def _status():
+    """A spinner on a terminal while the simulation runs (the first run in a new environment
+    compiles the integrator, which takes about ten seconds); nothing otherwise."""
+    import contextlib
+    import sys
+
+    if not sys.stderr.isatty():
+        return contextlib.nullcontext()
+    from rich.console import Console
+
+    return Console(stderr=True).status(
+        "simulating (the first run in a new environment also compiles the integrator, ~10 s)",
+        spinner="dots",
+    )
+
+
 def _renamed(exc: ParameterError, named, config: Path | None) -> ParameterError:
     """The error under the name the user wrote: a flag, or the config file's key."""
     name = exc.name
@@ -192,7 +208,7 @@ def simulate(
             housing=housing,
         )
         sig = value("signal")
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _status():
             warnings.simplefilter("ignore")
             resp = run(pair, faults=faults, parameters=params, **kw)
         resp.signal(sig)  # a bad name fails here, before anything is written
@@ -238,23 +254,28 @@ def simulate(
         typer.echo(json.dumps(summary, indent=2, default=float))
         return
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title=f"gearvib simulate: {summary['signal']} [{summary['unit']}]", box=None)
+    table = Table(
+        title=escape(f"gearvib simulate: {summary['signal']} [{summary['unit']}]"), box=None
+    )
     table.add_column("quantity")
     table.add_column("value", justify="right")
-    for key in (
-        "rms",
-        "peak",
-        "peak_to_peak",
-        "kurtosis",
-        "contact_loss_fraction",
-        "settling_time",
-        "wall_time",
+    unit = summary["unit"]
+    for key, label in (
+        ("rms", f"rms [{unit}]"),
+        ("peak", f"peak [{unit}]"),
+        ("peak_to_peak", f"peak to peak [{unit}]"),
+        ("kurtosis", "kurtosis [-]"),
+        ("contact_loss_fraction", "contact loss [fraction of the time]"),
+        ("settling_time", "settling time before the record [s]"),
+        ("wall_time", "wall time [s]"),
     ):
-        table.add_row(key, f"{summary[key]:.4g}")
+        table.add_row(escape(label), f"{summary[key]:.4g}")
     table.add_row(
-        "dominant frequencies [Hz]", ", ".join(f"{f:.0f}" for f in summary["dominant_frequencies"])
+        escape("dominant frequencies [Hz]"),
+        ", ".join(f"{f:.0f}" for f in summary["dominant_frequencies"]),
     )
     console = Console()
     console.print(table)
