@@ -162,7 +162,7 @@ def test_band_limited_upsampling_removes_false_sidebands_of_a_simulated_accelera
     """The healthy reference pair's pinion acceleration at 51.2 kHz (1706.7 samples per
     revolution): the interpolation error of its strong high mesh harmonics, changing from tooth
     to tooth, averaged into sidebands around the first mesh harmonic (65 dB below the largest)
-    as strong as a 1.5 mm crack's. With the default 4x band-limited upsampling they fall 20 dB
+    as strong as a 1.5 mm crack's. With the default 4x band-limited upsampling they fall 30 dB
     below the crack's, which stay where they are."""
     import warnings
 
@@ -179,5 +179,5 @@ def test_band_limited_upsampling_removes_false_sidebands_of_a_simulated_accelera
 
     crack = sidebands_db(cracked)
     assert crack == pytest.approx(-48.0, abs=1.5)
-    assert sidebands_db(healthy) < crack - 15
+    assert sidebands_db(healthy) < crack - 25
     assert sidebands_db(healthy, upsample=1) > crack - 8  # without it: no margin at all

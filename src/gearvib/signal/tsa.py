@@ -476,15 +476,21 @@ def estimate_shaft_speed(
 #: Band-limited upsampling before the angular resampling's interpolation, and the samples at
 #: each end of the signal whose revolutions are then left out.
 UPSAMPLE, EDGE = 4, 1024
+#: Band kept by the upsampling, as a fraction of the sampling rate: above 0.45 fs lies the
+#: transition band of a measurement system's anti-aliasing filter, where content from above
+#: fs / 2 has folded (not synchronous with the shaft, it leaks into the average as 1/N).
+BAND = 0.45
 
 
-def _upsample(x: np.ndarray, factor: int) -> np.ndarray:
+def _upsample(x: np.ndarray, factor: int, band: float = BAND) -> np.ndarray:
     """``x`` at ``factor`` times its rate by zero-padding its FFT (band-limited and periodic:
-    exact on the samples, ringing only near the ends, where the wrap joins them)."""
+    exact on the samples, ringing only near the ends, where the wrap joins them), without its
+    content above ``band`` times the sampling rate."""
     from scipy import fft as sfft
 
     n = x.size
     spec = sfft.rfft(x)
+    spec[np.arange(spec.size) > band * n] = 0.0
     big = np.zeros(n * factor // 2 + 1, dtype=complex)
     big[: spec.size] = spec
     if n % 2 == 0:  # the Nyquist bin of an even length stands for +fs/2 and -fs/2
@@ -533,12 +539,13 @@ def angular_resample(
         tooth and averages into false sidebands. For the healthy reference pair's pinion
         acceleration at 51.2 kHz (1706.7 samples per revolution; its first mesh harmonic 65 dB
         below its largest), over 1 s, the sidebands around the first mesh harmonic reach -4 dB
-        of it with linear interpolation, -37 dB with the cubic spline alone, and -59 dB with the
-        cubic spline after the default 4x band-limited upsampling (-73 dB over 5 s); a 1.5 mm
-        crack's are at -48 dB.
+        of it with linear interpolation, -37 dB with the cubic spline alone, and -72 dB with the
+        cubic spline after the default 4x band-limited upsampling, which keeps 0 .. 0.45 fs
+        (-78 dB over 2 s); a 1.5 mm crack's are at -48 dB.
     upsample : int
-        Band-limited upsampling before the interpolation (zero-padded FFT), in [1, 64]
-        (default 4; 1: none).
+        Band-limited upsampling before the interpolation (zero-padded FFT, keeping
+        0 .. 0.45 fs: above it lies a measurement system's transition band, where content from
+        beyond fs / 2 has folded), in [1, 64] (default 4; 1: none, and the whole band).
     edge : int
         With ``upsample`` > 1, revolutions within ``edge`` samples of either end of the signal
         are left out (default 1024), where the FFT's periodic wrap rings; all are kept if none
