@@ -2,7 +2,8 @@
 
 Regression for the time-synchronous average of simulated accelerations: linear interpolation of
 their strong content near fs / 2 averaged into a false sideband at -4 dB (mesh order 23 + 3) of
-the healthy pair; the cubic default keeps every first-harmonic sideband below -30 dB.
+the healthy pair, the cubic spline alone into -37 dB, as strong as a 1.5 mm crack's; the default
+band-limited upsampling keeps every first-harmonic sideband of the healthy pair below -60 dB.
 """
 
 from __future__ import annotations
@@ -42,8 +43,27 @@ def test_crack_raises_the_sidebands_of_the_transmission_error(responses):
 
 def test_simulated_acceleration_has_no_false_sidebands(responses):
     healthy = responses["healthy"]
-    assert first_sidebands(healthy, healthy.sensor).max() < -30
-    assert first_sidebands(healthy, healthy.sensor, points_per_rev=2048).max() < -30
+    assert first_sidebands(healthy, healthy.sensor).max() < -60
+    assert first_sidebands(healthy, healthy.sensor, points_per_rev=2048).max() < -60
+
+
+def test_indicators_of_simulated_accelerations_do_not_depend_on_fs():
+    """At 51,200 Hz (1706.7 samples per revolution) the sideband index of the healthy pair was
+    as high as the cracked pair's, and the cracked pair's FM4 was 75 there but 20 at 51,300 Hz:
+    the TSA's interpolation and the folded transition band spoke, not the gears."""
+    pair = gv.examples.reference_pair()
+    crack = [gv.RootCrack(depth=1.5e-3)]
+    ind = {}
+    for fs in (51_200.0, 51_300.0):
+        for name, faults in (("healthy", []), ("cracked", crack)):
+            r = gv.simulate(pair, faults=faults, duration=1.0, fs=fs)
+            ind[name, fs] = gv.indicators(r.signal("acc_y_p"), fs, teeth=23, shaft_hz=30.0)
+    for fs in (51_200.0, 51_300.0):
+        si_h, si_c = ind["healthy", fs]["sideband_index"], ind["cracked", fs]["sideband_index"]
+        assert si_h < 0.1 * si_c, fs
+        assert ind["cracked", fs]["FM4"] > 3 * ind["healthy", fs]["FM4"], fs
+    fm4 = [ind["cracked", fs]["FM4"] for fs in (51_200.0, 51_300.0)]
+    assert fm4[0] == pytest.approx(fm4[1], rel=0.05)
 
 
 def test_crack_impulse_raises_fm0(responses):
