@@ -130,7 +130,8 @@ def test_too_many_or_too_large_maps_fall_back_to_the_direct_kernel(
     sched = make_schedule(model)
     need = {"MAX_MAP_CLASSES": 3, "MAX_MAP_BYTES": itg.step_map_bytes(model, sched, 3)}[limit]
     monkeypatch.setattr(itg, limit, need)
-    assert step_maps(model, sched) is not None
+    maps = step_maps(model, sched)
+    assert maps is not None and maps.nbytes == itg.step_map_bytes(model, sched, 3)
     monkeypatch.setattr(itg, limit, need - 1)
     assert step_maps(model, sched) is None
     assert simulate(pair, mesh=cracked, duration=0.2).metadata["kernel"] == "direct"

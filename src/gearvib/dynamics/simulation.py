@@ -249,7 +249,7 @@ def simulate(
         params = dataclasses.replace(params, **overrides)
     speed_rpm = check_range("speed_rpm", speed_rpm, 0.0, 1e5, high_inclusive=True, unit="rpm")
     mesh_hz = speed_rpm / 60.0 * pair.pinion.teeth if isinstance(pair, GearPair) else 0.0
-    fs = _check_fs(fs, mesh_hz, antialias if antialias is not None else isinstance(start, str))
+    fs = _check_fs(fs, mesh_hz, antialias, start)
     t_rev = 60.0 / speed_rpm
     duration = check_range("duration", duration, 0.0, 1e5, unit="s")
     if duration < t_rev * (1 - 1e-9):
@@ -269,26 +269,28 @@ def simulate(
         elif not hasattr(mesh, "pair_stiffness"):
             raise ParameterError("mesh", type(mesh).__name__, "a gearvib.MeshStiffness")
     model = build_model(pair, mesh, speed_rpm=speed_rpm, torque=torque, parameters=params)
-    sched = make_schedule(model, step=step, step_factor=step_factor)
-    return _run(
+    return simulate_model(
         model,
-        sched,
         duration=duration,
         fs=fs,
+        step=step,
+        step_factor=step_factor,
         start=start,
         settle=settle,
         settle_tolerance=settle_tolerance,
-        t_wall=t_wall,
         antialias=antialias,
         oversample=oversample,
-        faults=faults or tuple(getattr(mesh, "faults", ()) or ()),
+        _t_wall=t_wall,
     )
 
 
-def _check_fs(fs, mesh_hz: float, antialias) -> float:
+def _check_fs(fs, mesh_hz: float, antialias, start) -> float:
     """The recording must resolve the mesh frequency: above twice it (Nyquist) with point
-    samples, and within the anti-aliased recording's flat band (0.45 fs) otherwise."""
-    if antialias is False:
+    samples, and within the anti-aliased recording's flat band (0.45 fs) otherwise (the
+    default with a named start; an explicit start state records point samples)."""
+    if antialias is None:
+        antialias = isinstance(start, str)
+    if not antialias:
         return check_range("fs", fs, 2.0 * mesh_hz, 1e7, high_inclusive=True, unit="Hz")
     low = mesh_hz / FINAL_PASS
     return check_range("fs", fs, low, 1e7, low_inclusive=True, high_inclusive=True, unit="Hz")
@@ -306,19 +308,17 @@ def simulate_model(
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
     oversample: int = 4,
+    _t_wall: float | None = None,
 ):
     """Integrate an already assembled :class:`DynamicModel` (a custom one, with added DOFs).
 
-    The keywords are those of :func:`simulate`.
+    The keywords are those of :func:`simulate`; the faults recorded are those of the model's
+    mesh stiffness.
     """
-    t_wall = time.perf_counter()
+    t_wall = time.perf_counter() if _t_wall is None else _t_wall
     if not isinstance(model, DynamicModel):
         raise ParameterError("model", type(model).__name__, "a gearvib.dynamics.DynamicModel")
-    fs = _check_fs(
-        fs,
-        model.omega / (2 * math.pi) * model.pair.pinion.teeth,
-        antialias if antialias is not None else isinstance(start, str),
-    )
+    fs = _check_fs(fs, model.omega / (2 * math.pi) * model.pair.pinion.teeth, antialias, start)
     duration = check_range("duration", duration, 0.0, 1e5, unit="s")
     t_rev = 2 * math.pi / model.omega
     if duration < t_rev * (1 - 1e-9):
@@ -337,6 +337,7 @@ def simulate_model(
         t_wall=t_wall,
         antialias=antialias,
         oversample=oversample,
+        faults=tuple(getattr(model.mesh_stiffness, "faults", ()) or ()),
     )
 
 
