@@ -45,7 +45,7 @@ def main(out: Path) -> Path:
     ax_d.set_title("The change of the DTE: the cracked tooth's mesh, every 33.3 ms", fontsize=10)
     for (label, r), colour in zip(runs.items(), ("0.45", "C3"), strict=True):
         ax_t.plot(ms, r.dte[keep] * 1e6, color=colour, lw=0.8, label=label)
-        x = r.signal("acc_y_p")
+        x = r.channel("acc_y_p")
         amp = np.abs(np.fft.rfft(x * np.hanning(x.size))) * 4 / x.size
         f = np.fft.rfftfreq(x.size, 1 / r.fs)
         band = (f > 1380 - 200) & (f < 1380 + 200)

@@ -29,7 +29,7 @@ def responses():
 
 
 def first_sidebands(resp, name, **kw):
-    a = analyze_signal(resp.signal(name), resp.fs, teeth=23, shaft_hz=30.0, **kw)
+    a = analyze_signal(resp.channel(name), resp.fs, teeth=23, shaft_hz=30.0, **kw)
     sb = a.sidebands
     return sb[(sb.harmonic == 1) & (sb.sideband != 0)].set_index("sideband")["level_db"]
 
@@ -57,7 +57,7 @@ def test_indicators_of_simulated_accelerations_do_not_depend_on_fs():
     for fs in (51_200.0, 51_300.0):
         for name, faults in (("healthy", []), ("cracked", crack)):
             r = gv.simulate(pair, faults=faults, duration=1.0, fs=fs)
-            ind[name, fs] = gv.indicators(r.signal("acc_y_p"), fs, teeth=23, shaft_hz=30.0)
+            ind[name, fs] = gv.indicators(r.channel("acc_y_p"), fs, teeth=23, shaft_hz=30.0)
     for fs in (51_200.0, 51_300.0):
         si_h, si_c = ind["healthy", fs]["sideband_index"], ind["cracked", fs]["sideband_index"]
         assert si_h < 0.1 * si_c, fs
@@ -69,7 +69,7 @@ def test_indicators_of_simulated_accelerations_do_not_depend_on_fs():
 def test_crack_impulse_raises_fm0(responses):
     """The crack's impulse raises the peak-to-peak of the average against the mesh harmonics."""
     fm0 = {
-        name: analyze_signal(r.signal("dte"), r.fs, teeth=23, shaft_hz=30.0).indicators["FM0"]
+        name: analyze_signal(r.channel("dte"), r.fs, teeth=23, shaft_hz=30.0).indicators["FM0"]
         for name, r in responses.items()
     }
     assert np.isfinite(list(fm0.values())).all()

@@ -9,21 +9,21 @@ __all__ = ["plot_response", "plot_model"]
 
 def plot_response(
     resp,
-    signal: str = "dte",
+    channel: str = "dte",
     *,
     revolutions: float = 2.0,
     fmax: float | None = None,
     harmonics: int = 6,
     axes=None,
 ):
-    """Time response (first ``revolutions`` pinion turns) and amplitude spectrum of a signal.
+    """Time response (first ``revolutions`` pinion turns) and amplitude spectrum of a channel.
 
     Parameters
     ----------
     resp : Response
         The simulated response.
-    signal : str
-        A name accepted by :meth:`Response.signal` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...).
+    channel : str
+        A name accepted by :meth:`Response.channel` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...).
     revolutions : float
         Pinion revolutions shown in the time panel.
     fmax : float, optional
@@ -42,17 +42,17 @@ def plot_response(
     if axes is None:
         _, axes = plt.subplots(2, 1, figsize=(8, 6), layout="constrained")
     ax_t, ax_f = axes
-    x = resp.signal(signal)
-    unit = resp.unit(signal)
+    x = resp.channel(channel)
+    unit = resp.unit(channel)
     fr = resp.metadata.get("shaft_frequency", 1.0)
     fm = resp.metadata.get("mesh_frequency", 1.0)
     sel = resp.time <= revolutions / fr
     scale, prefix = (1e6, "µ") if unit == "m" else (1.0, "")
     ax_t.plot(resp.time[sel] * 1e3, x[sel] * scale, lw=0.8)
     ax_t.set_xlabel("time [ms]")
-    ax_t.set_ylabel(f"{signal} [{prefix}{unit}]")
+    ax_t.set_ylabel(f"{channel} [{prefix}{unit}]")
     ax_t.grid(alpha=0.3)
-    f, a = resp.spectrum(signal)
+    f, a = resp.spectrum(channel)
     top = fmax if fmax is not None else (harmonics + 0.5) * fm
     s = f <= top
     # 120 dB below the strongest line: the numerical floor (1e-20 of it) only hides the lines

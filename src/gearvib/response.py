@@ -211,15 +211,15 @@ class Response:
         """The signal a casing accelerometer measures: ``acc_y_h`` with a housing, else ``acc_y_p``."""
         return "acc_y_h" if "y_h" in self.dofs else "acc_y_p"
 
-    def signal_names(self) -> list[str]:
-        """Names accepted by :meth:`signal`."""
+    def channel_names(self) -> list[str]:
+        """Names accepted by :meth:`channel`."""
         names = list(_RESPONSE_UNITS)
         for kind in _KIND:
             names += [f"{kind}_{d}" for d in self.dofs]
         return names
 
-    def signal(self, name: str) -> np.ndarray:
-        """One signal by name: ``dte``, ``mesh_force``, ``acc_y_p``, ``vel_theta_g``, ``sensor`` ..."""
+    def channel(self, name: str) -> np.ndarray:
+        """One channel by name: ``dte``, ``mesh_force``, ``acc_y_p``, ``vel_theta_g``, ``sensor`` ..."""
         if name == "sensor":
             name = self.sensor
         if name in _RESPONSE_UNITS:
@@ -227,10 +227,10 @@ class Response:
         kind, _, dof = name.partition("_")
         if kind in _KIND and dof in self.dofs:
             return getattr(self, _KIND[kind][0])[:, self.dofs.index(dof)]
-        raise ParameterError("signal", name, f"one of {', '.join(self.signal_names())}, sensor")
+        raise ParameterError("channel", name, f"one of {', '.join(self.channel_names())}, sensor")
 
     def unit(self, name: str) -> str:
-        """The SI unit of a signal."""
+        """The SI unit of a channel."""
         if name == "sensor":
             name = self.sensor
         if name in _RESPONSE_UNITS:
@@ -239,36 +239,36 @@ class Response:
         base = "rad" if dof.startswith("theta") else "m"
         return base + _KIND[kind][1]
 
-    def spectrum(self, signal: str = "dte", *, window: str = "hann"):
-        """Single-sided peak-amplitude spectrum of a signal: ``(frequency [Hz], amplitude)``."""
+    def spectrum(self, channel: str = "dte", *, window: str = "hann"):
+        """Single-sided peak-amplitude spectrum of a channel: ``(frequency [Hz], amplitude)``."""
         from .signal.spectrum import amplitude_spectrum
 
-        return amplitude_spectrum(self.signal(signal).astype(float), self.fs, window=window)
+        return amplitude_spectrum(self.channel(channel).astype(float), self.fs, window=window)
 
-    def dominant_frequencies(self, signal: str = "dte", count: int = 5) -> list[float]:
+    def dominant_frequencies(self, channel: str = "dte", count: int = 5) -> list[float]:
         """The ``count`` strongest spectral peaks [Hz] (local maxima, strongest first)."""
         from scipy.signal import find_peaks
 
-        f, a = self.spectrum(signal)
+        f, a = self.spectrum(channel)
         idx, _ = find_peaks(a)
         idx = idx[np.argsort(a[idx])[::-1][:count]]
         return [float(f[i]) for i in idx]
 
-    def summary(self, signal: str = "dte") -> dict[str, Any]:
-        """RMS, peak, peak-to-peak, kurtosis and dominant frequencies of a signal (and the run)."""
+    def summary(self, channel: str = "dte") -> dict[str, Any]:
+        """RMS, peak, peak-to-peak, kurtosis and dominant frequencies of a channel (and the run)."""
         from .signal.indicators import kurtosis
 
-        x = self.signal(signal).astype(float)
+        x = self.channel(channel).astype(float)
         xc = x - x.mean()
         return {
-            "signal": signal if signal != "sensor" else self.sensor,
-            "unit": self.unit(signal),
+            "channel": channel if channel != "sensor" else self.sensor,
+            "unit": self.unit(channel),
             "mean": float(x.mean()),
             "rms": float(np.sqrt(np.mean(xc**2))),
             "peak": float(np.max(np.abs(xc))),
             "peak_to_peak": float(np.ptp(x)),
             "kurtosis": float(kurtosis(x)),
-            "dominant_frequencies": self.dominant_frequencies(signal),
+            "dominant_frequencies": self.dominant_frequencies(channel),
             "contact_loss_fraction": float(np.mean(self.contact_loss)),
             "samples": int(self.time.size),
             "fs": self.fs,
@@ -289,7 +289,7 @@ class Response:
     def to_signal(self, names: Sequence[str] = ("dte", "mesh_force", "sensor")) -> Signal:
         """A :class:`Signal` of some channels, for :mod:`gearvib.signal`."""
         names = list(names)
-        data = np.column_stack([self.signal(n).astype(float) for n in names])
+        data = np.column_stack([self.channel(n).astype(float) for n in names])
         chans = tuple(self.sensor if n == "sensor" else n for n in names)
         return Signal(data, self.fs, chans, tuple(self.unit(n) for n in names), dict(self.metadata))
 
@@ -331,11 +331,11 @@ class Response:
         cols = {n: np.asarray(getattr(self, n)) for n in _RESPONSE_UNITS}
         for kind in _KIND:
             for d in self.dofs:
-                cols[f"{kind}_{d}"] = self.signal(f"{kind}_{d}")
+                cols[f"{kind}_{d}"] = self.channel(f"{kind}_{d}")
         return pd.DataFrame(cols, index=pd.Index(self.time, name="time"))
 
-    def plot(self, signal: str = "dte", **kwargs) -> Any:
+    def plot(self, channel: str = "dte", **kwargs) -> Any:
         """Time response and spectrum; see :func:`gearvib.plotting_dynamics.plot_response`."""
         from .plotting_dynamics import plot_response
 
-        return plot_response(self, signal=signal, **kwargs)
+        return plot_response(self, channel=channel, **kwargs)

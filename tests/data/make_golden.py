@@ -62,7 +62,7 @@ def reference_dynamics() -> dict:
     cases = {}
     for label, faults in GOLDEN_DYNAMICS.items():
         r = gv.simulate(pair, faults=faults, duration=0.1)
-        acc = r.signal("acc_y_p")
+        acc = r.channel("acc_y_p")
         spec = np.abs(np.fft.rfft(acc)) / acc.size  # 10 Hz bins: the mesh harmonics fall on bins
         cases[label] = {
             "settling_time": r.settling_time,

@@ -12,7 +12,7 @@ def test_default_run_writes_signals_figure_and_json(tmp_path, cli):
     code, out, _ = cli("simulate", "--duration", "0.05s", "--json", "--csv", "-o", str(tmp_path))
     assert code == 0
     s = json.loads(out)
-    assert s["signal"] == "dte" and s["rms"] > 0 and s["kurtosis"] > 1
+    assert s["channel"] == "dte" and s["rms"] > 0 and s["kurtosis"] > 1
     assert s["dominant_frequencies"][0] == pytest.approx(690.0, abs=20)
     ds = xr.open_dataset(tmp_path / "response.nc")
     assert ds.sizes["time"] == 2560 and ds.sizes["dof"] == 6

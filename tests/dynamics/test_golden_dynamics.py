@@ -47,7 +47,7 @@ def test_reference_response_unchanged(golden, cases, label):
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         r = gv.simulate(pair, faults=faults[label], duration=0.1)
     assert r.settling_time == pytest.approx(ref["settling_time"], rel=1e-12)
-    acc = r.signal("acc_y_p")
+    acc = r.channel("acc_y_p")
     for name, now in (("dte", r.dte), ("mesh_force", r.mesh_force), ("acc_y_p", acc)):
         was = np.asarray(ref[name])
         np.testing.assert_allclose(now[:n], was, rtol=0, atol=1e-7 * np.ptp(was), err_msg=name)

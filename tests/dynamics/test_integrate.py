@@ -147,8 +147,8 @@ def test_response_object(pair, healthy, tmp_path):
     assert abs(order - round(order)) * 690 <= 25 and round(order) >= 1
     sig = r.to_signal(["dte", "sensor"])
     assert sig.channels == ("dte", "acc_y_p")
-    with pytest.raises(ParameterError, match="signal"):
-        r.signal("nope")
+    with pytest.raises(ParameterError, match="channel"):
+        r.channel("nope")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         axes = r.plot("dte")

@@ -169,7 +169,7 @@ def test_housing_acceleration_is_the_sensor(pair, healthy):
 
     r = simulate(pair, mesh=healthy, duration=0.1, housing=Housing())
     assert r.sensor == "acc_y_h"
-    a = r.signal("sensor")
+    a = r.channel("sensor")
     assert np.ptp(a) > 0
     f = r.dominant_frequencies("sensor", count=1)[0]
     assert abs(f / 690 - round(f / 690)) < 1e-3
@@ -271,7 +271,7 @@ def test_no_false_shaft_order_sidebands_around_the_first_mesh_harmonic(pair, hea
     c = simulate(pair, mesh=cracked, duration=1.0)
 
     def sidebands(r):
-        a = np.abs(np.fft.rfft(r.signal("acc_y_p")))
+        a = np.abs(np.fft.rfft(r.channel("acc_y_p")))
         return np.array([a[690 + s * 30] for s in (-3, -2, -1, 1, 2, 3)])
 
     assert np.all(sidebands(h) < 1e-3 * sidebands(c))

@@ -223,7 +223,7 @@ def test_netcdf_and_zarr_of_a_simulated_response(tmp_path):
         assert sig.fs == r.fs and sig.data.shape[0] == r.time.size
         assert sig.channels[0] == "acc_y_h" and sig.units[0] == "m/s^2"
         for ch in ("acc_y_h", "vel_theta_p", "disp_x_g", "dte", "mesh_force"):
-            np.testing.assert_array_equal(sig.select([ch]).data[:, 0], r.signal(ch))
+            np.testing.assert_array_equal(sig.select([ch]).data[:, 0], r.channel(ch))
     assert gv.read_signal(tmp_path / "r.nc", channels=["dte"]).channels == ("dte",)
 
 

@@ -173,7 +173,7 @@ def test_band_limited_upsampling_removes_false_sidebands_of_a_simulated_accelera
         cracked = gv.simulate(pair, duration=2.0, faults=[gv.RootCrack(depth=1.5e-3)])
 
     def sidebands_db(r, **kw):
-        tsa = gv.time_synchronous_average(r.signal("acc_y_p"), r.fs, shaft_hz=30.0, **kw)
+        tsa = gv.time_synchronous_average(r.channel("acc_y_p"), r.fs, shaft_hz=30.0, **kw)
         a = np.abs(np.fft.rfft(tsa.average))
         return 20 * np.log10(max(a[23 + s] for s in (-3, -2, -1, 1, 2, 3)) / a[23])
 

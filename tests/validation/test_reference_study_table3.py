@@ -71,7 +71,7 @@ def table():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         for name, faults in cases.items():
             r = gv.simulate(pair, faults=faults, duration=1.0)
-            out[name] = _indicators(r.signal("acc_y_p"), r.fs)
+            out[name] = _indicators(r.channel("acc_y_p"), r.fs)
     return out
 
 

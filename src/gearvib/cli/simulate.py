@@ -211,7 +211,7 @@ def simulate(
         with warnings.catch_warnings(), _status():
             warnings.simplefilter("ignore")
             resp = run(pair, faults=faults, parameters=params, **kw)
-        resp.signal(sig)  # a bad name fails here, before anything is written
+        resp.channel(sig)  # a bad name fails here, before anything is written
     except ParameterError as exc:
         raise _renamed(exc, named, config) from None
     out.mkdir(parents=True, exist_ok=True)
@@ -237,7 +237,7 @@ def simulate(
         use_agg_if_headless()
         import matplotlib.pyplot as plt
 
-        axes = resp.plot(signal=sig)
+        axes = resp.plot(channel=sig)
         png_path = out / "simulate.png"
         axes[0].figure.savefig(png_path, dpi=120)
         plt.close(axes[0].figure)
@@ -258,7 +258,7 @@ def simulate(
     from rich.table import Table
 
     table = Table(
-        title=escape(f"gearvib simulate: {summary['signal']} [{summary['unit']}]"), box=None
+        title=escape(f"gearvib simulate: {summary['channel']} [{summary['unit']}]"), box=None
     )
     table.add_column("quantity")
     table.add_column("value", justify="right")
