@@ -16,7 +16,7 @@ Measured in the same run, on the reference pair at 1800 rpm and 20 N m:
   ``gearvib.dynamics.simulation.USE_STEP_MAPS = False``), the earlier default, same run, and
   with ``oversample=8``;
 * baseline: solve_ivp RK45 at the loosest rtol (of 1e-3 ... 1e-7) that reaches 1e-3 of the
-  peak-to-peak DTE against the same reference, time per simulated second;
+  peak-to-peak DTE against the same DOP853 solution, time per simulated second;
 * batch: ``simulate_batch`` on all cores, 1 s cases, simulated seconds per wall-clock second
   (and with the direct kernel alone);
 * JIT: first call in a fresh process with an empty numba cache (compile), and again with the
@@ -45,7 +45,7 @@ from _record import record  # noqa: E402
 import gearvib as gv  # noqa: E402
 from gearvib.dynamics import simulate, simulate_batch, warmup  # noqa: E402
 from gearvib.dynamics import simulation as sim  # noqa: E402
-from gearvib.dynamics.integrate import solve_ivp_reference  # noqa: E402
+from gearvib.dynamics import solve_adaptive  # noqa: E402
 
 REPEATS = 5
 ACCURACY_SPAN = 0.1
@@ -139,32 +139,32 @@ def main() -> None:
 
     accuracy = {}
     for name, ms in cases.items():
-        # point samples at the reference's instants: the integration's own accuracy
+        # point samples at the adaptive solver's instants: the integration's own accuracy
         r = simulate(pair, mesh=ms, duration=ACCURACY_SPAN, antialias=False)
         x0 = np.concatenate([r.displacement[0], r.velocity[0]])
         t0 = time.perf_counter()
-        q, _, nfev = solve_ivp_reference(
+        q, _, nfev = solve_adaptive(
             r.model, x0, ACCURACY_SPAN, r.fs, method="DOP853", rtol=1e-10
         )
-        t_ref = time.perf_counter() - t0
-        ref = _dte(pair, q)
-        p2p = np.ptp(ref)
-        err = float(np.max(np.abs(r.dte - ref)) / p2p)
+        t_adaptive = time.perf_counter() - t0
+        dte_adaptive = _dte(pair, q)
+        p2p = np.ptp(dte_adaptive)
+        err = float(np.max(np.abs(r.dte - dte_adaptive)) / p2p)
         rk45 = None
         for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
             t0 = time.perf_counter()
-            q45, _, nf45 = solve_ivp_reference(
+            q45, _, nf45 = solve_adaptive(
                 r.model, x0, ACCURACY_SPAN, r.fs, method="RK45", rtol=rtol, segments="jumps"
             )
             el = time.perf_counter() - t0
-            e45 = float(np.max(np.abs(_dte(pair, q45) - ref)) / p2p)
+            e45 = float(np.max(np.abs(_dte(pair, q45) - dte_adaptive)) / p2p)
             if e45 <= 1e-3:
                 rk45 = {"rtol": rtol, "error": e45, "time_per_s": el / ACCURACY_SPAN, "nfev": nf45}
                 break
         accuracy[name] = {
             "error": err,
-            "reference_time_s": t_ref,
-            "reference_nfev": nfev,
+            "adaptive_time_s": t_adaptive,
+            "adaptive_nfev": nfev,
             "rk45": rk45,
         }
 
@@ -250,7 +250,7 @@ def main() -> None:
 
 Reference pair, 1800 rpm, 20 N m, 51.2 kHz output, one simulated second on one core after
 warm-up (best of {REPEATS}: the median moves with other jobs on a shared machine; mesh stiffness precomputed: {t_mesh_h * 1e3:.0f} ms healthy,
-{t_mesh_c * 1e3:.0f} ms cracked). Error: max |DTE - DTE_ref| / peak-to-peak, against DOP853 at
+{t_mesh_c * 1e3:.0f} ms cracked). Error: max |DTE - DTE_DOP853| / peak-to-peak, against DOP853 at
 rtol 1e-10 (atol scaled per component) over {ACCURACY_SPAN:g} s, same model. Baseline: solve_ivp
 RK45 at the loosest rtol reaching 1e-3, restarted at the stiffness jumps, same run.
 Kernel: {kernels["healthy"]} healthy, {kernels["crack 1.5 mm"]} cracked; "direct kernel": the

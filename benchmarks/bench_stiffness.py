@@ -4,8 +4,9 @@
 
 Targets: at 64 positions per mesh period, at most 5 ms on one core after warm-up, and at least
 100 times faster than a per-position ``scipy.integrate.quad`` implementation of the same integrals
-(the baseline below), at a relative difference below 1e-5; a faulty revolution (the reference
-study's crack and pit cases) at most twice the healthy one, measured in the same run.
+(the baseline below), at a relative difference below 1e-5; a faulty revolution (the crack and
+pit cases of the study, *Modeling and Fault Analysis of Spur Gear Dynamics*) at most twice the
+healthy one, measured in the same run.
 
 The baseline computes the same quantities on the same grid of contact positions (it shares the
 periodicity of the healthy mesh, so it is not handicapped by recomputing repeated positions):
@@ -34,7 +35,7 @@ from _record import record  # noqa: E402
 
 import gearvib as gv  # noqa: E402
 from gearvib.stiffness import mesh  # noqa: E402
-from gearvib.stiffness.reference import adaptive_tooth_compliance  # noqa: E402
+from gearvib.stiffness.adaptive import adaptive_tooth_compliance  # noqa: E402
 
 TARGET_MS = 5.0
 TARGET_SPEEDUP = 100.0

@@ -3,7 +3,7 @@
     python examples/model_figure.py [OUTPUT_FOLDER]
 
 Writes ``model_convention.png`` (default folder: ``docs/figures``) with
-:func:`gearvib.plotting_dynamics.plot_model`; the convention itself is stated in
+:func:`gearvib.plotting.plot_model`; the convention itself is stated in
 :mod:`gearvib.dynamics.model`.
 """
 
@@ -12,18 +12,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-from gearvib.plotting_dynamics import plot_model  # noqa: E402
+from gearvib.plotting import plot_model
 
 
 def main(out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
-    ax = plot_model()
+    fig = plot_model()  # a matplotlib Figure, not pyplot's: no backend to choose
     path = out / "model_convention.png"
-    ax.figure.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110)
     return path
 
 

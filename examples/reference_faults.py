@@ -1,11 +1,12 @@
-"""The reference study's fault cases: one figure per group and a table of the stiffness changes.
+"""The fault cases of the study (*Modeling and Fault Analysis of Spur Gear Dynamics*): one
+figure per group and a table of the stiffness changes.
 
     python examples/reference_faults.py [OUTPUT_FOLDER]
 
 Writes ``crack_depth.png``, ``pit_length.png``, ``pit_width.png`` and ``fault_table.md`` (default
 folder: ``docs/figures``). The table gives, for each case, the minimum and the mean mesh
-stiffness over the faulty tooth's mesh window (the angles at which pinion tooth 0 is in contact),
-against the healthy pair over the same angles.
+stiffness over the faulty tooth's contact interval (the angles at which pinion tooth 0 is in
+contact), against the healthy pair over the same angles.
 """
 
 from __future__ import annotations
@@ -32,9 +33,9 @@ def main(out: Path) -> None:
     rows = []
     for group, faults in cases.items():
         fig, ax = plt.subplots(figsize=(7.5, 3.6), layout="constrained")
-        window = healthy.window()
+        interval = healthy.contact_interval()
         n_mesh = 128
-        first = int(np.flatnonzero(window)[0])
+        first = int(np.flatnonzero(interval)[0])
         offset = np.arange(-n_mesh, 3 * n_mesh)
         idx = np.mod(first + offset, healthy.stiffness.size)
         ang = np.degrees(offset * (healthy.angle[1] - healthy.angle[0]))
@@ -43,7 +44,7 @@ def main(out: Path) -> None:
         )
         for i, fault in enumerate(faults):
             ms = gv.mesh_stiffness(pair, faults=[fault], points_per_mesh=128)
-            rows.append((group, fault, ms.window_summary(healthy)))
+            rows.append((group, fault, ms.contact_interval_summary(healthy)))
             ax.step(
                 ang,
                 ms.stiffness[idx] / 1e8,
@@ -74,7 +75,7 @@ def main(out: Path) -> None:
             f"{r['mean']:.4e} | {r['mean_change']:+.2%} |"
         )
     (out / "fault_table.md").write_text(
-        "Minimum and mean mesh stiffness over pinion tooth 0's mesh window (reference pair, "
+        "Minimum and mean mesh stiffness over pinion tooth 0's contact interval (reference pair, "
         "128 positions per mesh period; `python examples/reference_faults.py`).\n\n"
         + "\n".join(lines)
         + "\n"

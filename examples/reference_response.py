@@ -1,4 +1,5 @@
-"""The reference pair's simulated vibration, healthy and with the study's 1.5 mm root crack.
+"""The reference pair's simulated vibration, healthy and with the 1.5 mm root crack of the study
+(*Modeling and Fault Analysis of Spur Gear Dynamics*).
 
     python examples/reference_response.py [OUTPUT_FOLDER]
 

@@ -1,7 +1,7 @@
-"""Shared test configuration: ``--runslow`` enables tests marked ``slow``; headless figures.
+"""Shared test configuration: ``--runslow`` enables tests marked ``slow``; headless figures; the
+``pair`` fixture (the reference pair) and the ``cli`` fixture (the command line in-process).
 
-Measured data are found by ``tests/signal/test_real_data.py`` (``GEARVIB_DATA`` or
-``../shared/data`` beside the repository)."""
+Measured data are found by ``tests/signal/test_real_data.py`` (``GEARVIB_DATA``, see there)."""
 
 from __future__ import annotations
 
@@ -19,6 +19,29 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="session")
+def pair():
+    """The reference pair, :func:`gearvib.examples.reference_pair` (frozen: shared by all tests)."""
+    import gearvib as gv
+
+    return gv.examples.reference_pair()
+
+
+@pytest.fixture(scope="session")
+def faults_from_golden():
+    """Turn a golden file's fault descriptions, ``[{"type": "RootCrack", <fields>}, ...]`` (as
+    ``tests/data/make_golden.py`` writes them), back into the fault objects."""
+    import gearvib as gv
+
+    def rebuild(descriptions):
+        return [
+            getattr(gv, d["type"])(**{k: v for k, v in d.items() if k != "type"})
+            for d in descriptions
+        ]
+
+    return rebuild
 
 
 @pytest.fixture(autouse=True)

@@ -14,11 +14,6 @@ import gearvib as gv
 from gearvib.geometry import inverse_involute, involute
 
 
-@pytest.fixture(scope="module")
-def pair():
-    return gv.examples.reference_pair()
-
-
 def closed_form_contact_ratio(z1, z2, m, alpha0, ha=1.0):
     """eps = [sqrt(ra1^2 - rb1^2) + sqrt(ra2^2 - rb2^2) - a sin(alpha0)] / (pi m cos(alpha0))."""
     r1, r2 = m * z1 / 2, m * z2 / 2
@@ -41,7 +36,8 @@ def test_reference_pair_parameters(pair):
 
 
 def test_reference_contact_ratio(pair):
-    # DESIGN.md and PHYSICS.md quote 1.7118 for the reference pair.
+    # 1.7118: the closed form below, eps = [sqrt(r_a1^2 - r_b1^2) + sqrt(r_a2^2 - r_b2^2)
+    # - a sin(alpha0)] / (pi m cos(alpha0)), for the reference pair
     assert pair.contact_ratio == pytest.approx(1.7118, abs=5e-5)
     assert pair.contact_ratio == pytest.approx(
         closed_form_contact_ratio(23, 84, 2e-3, math.radians(20)), rel=1e-12
@@ -49,7 +45,8 @@ def test_reference_contact_ratio(pair):
 
 
 def test_root_circle_cases(pair):
-    # 23 teeth: root circle inside the base circle; 84 teeth: outside (PHYSICS.md, z < 41.45).
+    # 23 teeth: root circle inside the base circle; 84 teeth: outside. The root circle lies inside
+    # the base circle when z < 2 (ha* + c*) / (1 - cos(alpha0)) = 41.45 (20 deg, full depth).
     p, g = pair.pinion, pair.gear
     assert p.root_radius == pytest.approx(20.5e-3)
     assert p.root_radius < p.base_radius
@@ -62,7 +59,8 @@ def test_root_circle_cases(pair):
 
 
 def test_form_radius_closed_form(pair):
-    # r_c = sqrt((r_b tan(a0) - ha* m / sin(a0))^2 + r_b^2) for the full-radius rack (PHYSICS.md)
+    # r_c = sqrt((r_b tan(a0) - ha* m / sin(a0))^2 + r_b^2) for the full-radius rack: the point of
+    # the line of action where the rack's straight flank ends, ha* m from the rack's pitch line
     for gear in (pair.pinion, pair.gear):
         a0 = gear.pressure_angle
         rb = gear.base_radius

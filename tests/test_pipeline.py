@@ -18,8 +18,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::gearvib.errors.FittedRangeWarni
 
 
 @pytest.fixture(scope="module")
-def responses():
-    pair = gv.examples.reference_pair()
+def responses(pair):
     cases = {
         "healthy": [],
         "crack 1 mm": [gv.RootCrack(depth=1e-3)],
@@ -47,11 +46,10 @@ def test_simulated_acceleration_has_no_false_sidebands(responses):
     assert first_sidebands(healthy, healthy.sensor, points_per_rev=2048).max() < -60
 
 
-def test_indicators_of_simulated_accelerations_do_not_depend_on_fs():
+def test_indicators_of_simulated_accelerations_do_not_depend_on_fs(pair):
     """At 51,200 Hz (1706.7 samples per revolution) the sideband index of the healthy pair was
     as high as the cracked pair's, and the cracked pair's FM4 was 75 there but 20 at 51,300 Hz:
     the TSA's interpolation and the folded transition band spoke, not the gears."""
-    pair = gv.examples.reference_pair()
     crack = [gv.RootCrack(depth=1.5e-3)]
     ind = {}
     for fs in (51_200.0, 51_300.0):

@@ -23,9 +23,6 @@ def test_readme_python_example_runs(tmp_path, monkeypatch):
     gv.write_csv(
         "recording.csv.gz", gv.Signal(np.sin(2 * np.pi * 690 * t)[:, None], 51200.0, ("a1",))
     )
-    import matplotlib
-
-    matplotlib.use("Agg")
     namespace: dict = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

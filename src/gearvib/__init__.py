@@ -59,8 +59,6 @@ _SUBMODULES = {
     "dynamics",
     "io",
     "plotting",
-    "plotting_dynamics",
-    "plotting_signal",
     "response",
     "signal",
     "standards",

@@ -30,10 +30,11 @@ Example
 from __future__ import annotations
 
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
 from .errors import ParameterError
 from .geometry import Gear, GearPair
@@ -126,12 +127,47 @@ class SimulationConfig(_Strict):
     backlash: Number | None = None
     step: Number | None = None
     oversample: int = 4
-    signal: str = "dte"
+    channel: str = "dte"
     housing: dict[str, Any] | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed_keys(cls, data: Any) -> Any:
+        # ``signal`` named the channel until 0.1: read, with a DeprecationWarning
+        if isinstance(data, dict) and "signal" in data:
+            if "channel" in data:
+                raise ValueError("channel only (signal is its deprecated name)")
+            data = dict(data)
+            data["channel"] = data.pop("signal")
+            warnings.warn(
+                "[simulation] signal is deprecated: write channel = "
+                f"{data['channel']!r} (the channel of the response to summarise)",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+        return data
 
 
 class ConfigFile(_Strict):
-    """The whole configuration file; sections that a command does not use are ignored by it."""
+    """The whole configuration file; sections that a command does not use are ignored by it.
+
+    Attributes
+    ----------
+    pair : PairConfig
+        ``[pair]``: the keys shared by both gears (module, pressure angle, face width, material)
+        and the centre distance.
+    pinion, gear : GearConfig
+        ``[pinion]`` and ``[gear]``: each gear's keys; a gear without ``teeth`` is the reference
+        pair's.
+    stiffness : StiffnessConfig
+        ``[stiffness]``: the mesh-stiffness grid (``points_per_mesh``, ``revolutions``,
+        ``order``).
+    faults : list of dict
+        ``[[faults]]``: one table per fault, its ``type`` and its fields (see
+        :func:`faults_from_config`).
+    simulation : SimulationConfig
+        ``[simulation]``: the operating point and model of ``gearvib simulate``.
+    """
 
     pair: PairConfig = PairConfig()
     pinion: GearConfig = GearConfig()
@@ -174,7 +210,23 @@ def _known_keys(loc) -> str:
 
 
 def load_config(path: str | Path) -> ConfigFile:
-    """Read and validate a TOML configuration file."""
+    """Read and validate a TOML configuration file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file.
+
+    Returns
+    -------
+    ConfigFile
+        The validated configuration.
+
+    Raises
+    ------
+    ParameterError
+        If the file does not exist, is not valid TOML or holds an unknown key or a wrong value.
+    """
     p = Path(path)
     if not p.is_file():
         raise ParameterError("--config", str(p), "an existing TOML file")
@@ -241,6 +293,12 @@ def pair_from_config(cfg: ConfigFile) -> GearPair:
     A gear whose ``teeth`` are not given is the reference pair's (23 or 84 teeth, with its bore,
     mass and inertia unless those are given); a gear with ``teeth`` takes :class:`Gear`'s
     defaults for what is not given.
+
+    Parameters
+    ----------
+    cfg : ConfigFile
+        The configuration (from :func:`load_config`); its ``[pair]``, ``[pinion]`` and ``[gear]``
+        sections are used, their quantities parsed with their units.
     """
     from .examples import reference_pair
 
@@ -278,6 +336,26 @@ def fault_from_spec(kind: str, fields: dict[str, Any], source: str = "fault"):
 
     ``kind`` is one of :data:`gearvib.stiffness.faults.FAULT_TYPES` (crack, pit, pitting, spall,
     chipping, broken, missing). Bare numbers are SI, except angles (degrees).
+
+    Parameters
+    ----------
+    kind : str
+        The fault's type name (case and surrounding spaces ignored).
+    fields : dict
+        The fault's fields by name (those of its class, but not ``pits``), as numbers or as
+        strings with units (``"1.5mm"``, ``"45deg"``).
+    source : str
+        Where the fault was given (``"--fault"``, ``"faults[0]"``), for error messages.
+
+    Returns
+    -------
+    ToothFault
+        The fault.
+
+    Raises
+    ------
+    ParameterError
+        If the type or a field is unknown, a value is wrong or a required field is missing.
     """
     from .stiffness.faults import FAULT_TYPES
 
@@ -325,7 +403,19 @@ def fault_from_spec(kind: str, fields: dict[str, Any], source: str = "fault"):
 
 
 def parse_fault(text: str):
-    """A fault from the CLI form ``crack:depth=1.5mm,angle=45deg,tooth=3``."""
+    """A fault from the CLI form ``crack:depth=1.5mm,angle=45deg,tooth=3``.
+
+    Parameters
+    ----------
+    text : str
+        The fault's type, a colon and its fields as comma-separated ``field=value`` pairs (values
+        may carry units; see :func:`fault_from_spec`).
+
+    Returns
+    -------
+    ToothFault
+        The fault.
+    """
     kind, _, rest = str(text).partition(":")
     fields: dict[str, str] = {}
     for item in filter(None, (p.strip() for p in rest.split(","))):
@@ -339,7 +429,18 @@ def parse_fault(text: str):
 
 
 def faults_from_config(cfg: ConfigFile) -> list:
-    """The faults of the ``[[faults]]`` tables (each with ``type = "crack"`` and its fields)."""
+    """The faults of the ``[[faults]]`` tables (each with ``type = "crack"`` and its fields).
+
+    Parameters
+    ----------
+    cfg : ConfigFile
+        The configuration (from :func:`load_config`).
+
+    Returns
+    -------
+    list of ToothFault
+        The faults, in the order of the tables.
+    """
     out = []
     for i, table in enumerate(cfg.faults):
         table = dict(table)

@@ -64,6 +64,32 @@ def check_range(
     """Return ``float(value)`` if it lies in the interval, else raise :class:`ParameterError`.
 
     ``scale`` converts the SI value to the unit shown in the message (``1e3`` for mm).
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, as the user wrote it, for the message (``"pinion.module"``).
+    value : object
+        The value to check: a real number in SI units (not a string, a bool or None).
+    low, high : float
+        The bounds of the interval, in the units of ``value`` (SI); open unless
+        ``low_inclusive`` or ``high_inclusive``, and unbounded by default.
+    low_inclusive, high_inclusive : bool
+        Whether ``low`` and ``high`` belong to the interval.
+    unit : str
+        The unit shown in the message after the scaled bounds (``"mm"``); empty for none.
+    scale : float
+        Factor from the SI value and bounds to ``unit`` in the message (``1e3`` for mm).
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not a finite number inside the interval.
     """
     if isinstance(value, (str, bytes, bool)) or value is None:
         raise ParameterError(name, value, "a number (SI units)")
@@ -90,7 +116,30 @@ def check_range(
 
 
 def check_integer(name: str, value: Any, low: int, high: int | None = None) -> int:
-    """Return ``value`` as an int if it is an integer in ``[low, high]``."""
+    """Return ``value`` as an int if it is an integer in ``[low, high]``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, as the user wrote it, for the message (``"pinion.teeth"``).
+    value : object
+        The value to check: an int, an integral float (``5.0``) or an object with
+        ``__index__`` (not a bool).
+    low : int
+        The smallest value allowed.
+    high : int or None
+        The largest value allowed; ``None`` for no upper bound.
+
+    Returns
+    -------
+    int
+        ``value`` as an int.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not an integer in ``[low, high]``.
+    """
     allowed = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
     if isinstance(value, bool):
         raise ParameterError(name, value, allowed)

@@ -1,7 +1,8 @@
 """Example gear pairs: the reference pair and published gear sets.
 
-``reference_pair()`` is the pair of the reference study (23/84 teeth, module 2 mm, 20 deg, 20 mm
-face width, steel, masses 0.22 / 1.9 kg, inertias 4.86e-5 / 3.51e-3 kg m^2).
+``reference_pair()`` is the pair of the study that gearvib implements, *Modeling and Fault
+Analysis of Spur Gear Dynamics* (23/84 teeth, module 2 mm, 20 deg, 20 mm face width, steel, masses
+0.22 / 1.9 kg, inertias 4.86e-5 / 3.51e-3 kg m^2).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ REFERENCE_BORE_RADII = (0.010, 0.025)
 
 
 def reference_pair(material: Material | None = None) -> GearPair:
-    """The reference study's 23/84-tooth pair (Table 1); the pinion drives.
+    """The study's 23/84-tooth pair (its Table 1); the pinion drives.
 
     Parameters
     ----------
@@ -57,7 +58,7 @@ def reference_pair(material: Material | None = None) -> GearPair:
 
 
 def reference_fault_cases() -> dict[str, list]:
-    """The reference study's fault cases (sections 3.1 and 3.2), all on pinion tooth 0.
+    """The study's fault cases (its sections 3.1 and 3.2), all on pinion tooth 0.
 
     Returns a mapping from the case group to its faults:
 

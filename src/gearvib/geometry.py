@@ -58,12 +58,24 @@ __all__ = [
 
 
 def involute(alpha):
-    """The involute function inv(alpha) = tan(alpha) - alpha."""
+    """The involute function inv(alpha) = tan(alpha) - alpha.
+
+    Parameters
+    ----------
+    alpha : float or array_like
+        Pressure angle [rad].
+    """
     return np.tan(alpha) - alpha
 
 
 def inverse_involute(value: float) -> float:
-    """The angle alpha in [0, pi/2) with inv(alpha) = value (Newton's method)."""
+    """The angle alpha in [0, pi/2) with inv(alpha) = value (Newton's method).
+
+    Parameters
+    ----------
+    value : float
+        The involute function's value inv(alpha), non-negative.
+    """
     if value < 0:
         raise ValueError("inverse_involute needs a non-negative value")
     a = (3.0 * value) ** (1.0 / 3.0) if value > 0 else 0.0
@@ -93,6 +105,12 @@ class ToothProfile:
       flank, which generates the start of the involute);
     * the involute, parameter ``t = tan(alpha_r)`` (the roll angle), from ``t_form`` at the form
       circle to ``t_tip`` at the tip circle.
+
+    Parameters
+    ----------
+    gear : Gear
+        The gear whose tooth is generated (its module, pressure angle, rack coefficients and
+        profile shift).
     """
 
     gear: Gear
@@ -122,14 +140,26 @@ class ToothProfile:
         return qx, qy, ux, uy, d
 
     def fillet_point(self, phi):
-        """Half-thickness ``h`` and centreline coordinate ``y`` of the fillet [m] at ``phi``."""
+        """Half-thickness ``h`` and centreline coordinate ``y`` of the fillet [m] at ``phi``.
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Rolling angle of the generating rack [rad], from :attr:`phi_root` to :attr:`phi_form`.
+        """
         phi = np.asarray(phi, dtype=float)
         qx, qy, *_ = self._fillet_fixed(phi)
         c, s = np.cos(phi), np.sin(phi)
         return c * qx - s * qy, s * qx + c * qy
 
     def fillet_dy(self, phi):
-        """dy/dphi along the fillet [m/rad]."""
+        """dy/dphi along the fillet [m/rad].
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Rolling angle of the generating rack [rad].
+        """
         phi = np.asarray(phi, dtype=float)
         rho, depth_c, x_c, rp = self._rack
         qx, qy, ux, uy, d = self._fillet_fixed(phi)
@@ -173,7 +203,13 @@ class ToothProfile:
         return math.sqrt((self.gear.tip_radius / self.gear.base_radius) ** 2 - 1.0)
 
     def involute_point(self, t):
-        """Half-thickness ``h`` and centreline coordinate ``y`` [m] at roll parameter ``t``."""
+        """Half-thickness ``h`` and centreline coordinate ``y`` [m] at roll parameter ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Roll parameter ``t = tan(alpha_r)``, from :attr:`t_form` to :attr:`t_tip`.
+        """
         t = np.asarray(t, dtype=float)
         rb = self.gear.base_radius
         r = rb * np.sqrt(1.0 + t * t)
@@ -181,7 +217,13 @@ class ToothProfile:
         return r * np.sin(beta), r * np.cos(beta)
 
     def involute_dy(self, t):
-        """dy/dt along the involute [m]."""
+        """dy/dt along the involute [m].
+
+        Parameters
+        ----------
+        t : float or array_like
+            Roll parameter ``t = tan(alpha_r)``.
+        """
         t = np.asarray(t, dtype=float)
         rb = self.gear.base_radius
         q = np.sqrt(1.0 + t * t)
@@ -197,6 +239,12 @@ class ToothProfile:
 
     def table(self, n: int = 200) -> tuple[np.ndarray, np.ndarray]:
         """The profile tabulated from root to tip.
+
+        Parameters
+        ----------
+        n : int
+            Number of points: a quarter of them (at least 8) on the fillet, the rest on the
+            involute.
 
         Returns
         -------
@@ -225,8 +273,8 @@ class ToothProfile:
             Number of Gauss-Legendre points on each segment.
         fillet_breaks, involute_breaks : sequence of float
             Where the integrand is not smooth (a fault's section changes): fillet parameters
-            ``phi`` and roll parameters ``t``. Each part is split there into segments with their
-            own rule; an involute segment above a contact point has zero length for it.
+            ``phi`` [rad] and roll parameters ``t``. Each part is split there into segments with
+            their own rule; an involute segment above a contact point has zero length for it.
 
         Returns
         -------
@@ -247,7 +295,25 @@ class ToothProfile:
 
     def quadrature_parts(self, t_contact, order: int = 16, *, fillet_breaks=(), involute_breaks=()):
         """The nodes of :meth:`quadrature` in two parts: the fillet's, shared by all contacts
-        (1-D arrays), and the involute's, one row per contact (2-D arrays)."""
+        (1-D arrays), and the involute's, one row per contact (2-D arrays).
+
+        Parameters
+        ----------
+        t_contact : array_like
+            Roll parameters ``t = tan(alpha_r)`` of the contact points, shape (n,).
+        order : int
+            Number of Gauss-Legendre points on each segment.
+        fillet_breaks, involute_breaks : sequence of float
+            Where the parts are split into segments: fillet parameters ``phi`` [rad] and roll
+            parameters ``t`` (see :meth:`quadrature`).
+
+        Returns
+        -------
+        fillet : tuple of ndarray
+            ``(y, h, w)`` of the fillet, each of shape (order * number of fillet segments,).
+        involute : tuple of ndarray
+            ``(y, h, w)`` of the involute, each of shape (n, order * number of involute segments).
+        """
         t_c = np.atleast_1d(np.asarray(t_contact, dtype=float))
         lo, hi = sorted((self.phi_form, self.phi_root))
         fb = sorted({float(b) for b in fillet_breaks if lo < b < hi}, reverse=True)
@@ -313,7 +379,7 @@ class Gear:
         that fits the clearance, c* / (1 - sin alpha0) (0.38 for 20 deg, c* = 0.25; ISO 53
         profile A).
     profile_shift : float
-        Profile shift coefficient x [-].
+        Profile shift coefficient x.
     bore_radius : float or None
         Radius of the bore [m]. It sets the fillet-foundation compliance through
         h_f = r_f / bore_radius (Sainsot et al., 2004), whose gear body is clamped at the bore: a
@@ -444,7 +510,7 @@ class Gear:
     # -- radii -------------------------------------------------------------------------------
     @property
     def pitch_radius(self) -> float:
-        """Reference (pitch) radius r_p = m z / 2 [m]."""
+        """Pitch radius r_p = m z / 2 [m]."""
         return 0.5 * self.module * self.teeth
 
     @property
@@ -501,7 +567,13 @@ class Gear:
 
     # -- contact on the involute ---------------------------------------------------------------
     def roll_parameter(self, radius):
-        """t = tan(alpha_r) = sqrt((r / r_b)^2 - 1) of involute points at ``radius``."""
+        """t = tan(alpha_r) = sqrt((r / r_b)^2 - 1) of involute points at ``radius``.
+
+        Parameters
+        ----------
+        radius : float or array_like
+            Radius of the points on the involute [m]; at or inside the base circle, t = 0.
+        """
         r = np.asarray(radius, dtype=float)
         return np.sqrt(np.maximum((r / self.base_radius) ** 2 - 1.0, 0.0))
 
@@ -510,6 +582,11 @@ class Gear:
 
         alpha1 = tan(alpha_r) - alpha2 (Tian 2004), where alpha_r is the pressure angle at the
         contact radius and alpha2 the half-angle at the base circle.
+
+        Parameters
+        ----------
+        radius : float or array_like
+            Radius of the contact point on the involute [m].
         """
         return self.roll_parameter(radius) - self.base_half_angle
 
@@ -540,6 +617,19 @@ class ContactState:
     Arrays have shape (n_angles, z1): one column per pinion tooth. Outside contact the positions
     are NaN and ``in_contact`` is False. Radii and distances from the pitch point are computed on
     demand from the positions.
+
+    Parameters
+    ----------
+    pair : GearPair
+        The meshing pair.
+    angle : ndarray
+        Pinion angles theta [rad], shape (n_angles,).
+    in_contact : ndarray of bool
+        Whether each pinion tooth is in contact, shape (n_angles, z1).
+    position : ndarray
+        Position s of each contact along the line of action, from T1 [m]; NaN outside contact.
+    mesh_index : ndarray of int
+        Number of the tooth pair since theta = 0, modulo lcm(z1, z2); -1 outside contact.
     """
 
     pair: GearPair
@@ -697,17 +787,34 @@ class GearPair:
         return math.lcm(self.pinion.teeth, self.gear.teeth) // self.pinion.teeth
 
     def pinion_radius(self, s):
-        """Contact radius on the pinion for LOA position ``s`` [m]."""
+        """Contact radius on the pinion for LOA position ``s`` [m].
+
+        Parameters
+        ----------
+        s : float or array_like
+            Position along the line of action, from T1 [m].
+        """
         return np.hypot(self.pinion.base_radius, s)
 
     def gear_radius(self, s):
-        """Contact radius on the gear for LOA position ``s`` [m]."""
+        """Contact radius on the gear for LOA position ``s`` [m].
+
+        Parameters
+        ----------
+        s : float or array_like
+            Position along the line of action, from T1 [m].
+        """
         return np.hypot(self.gear.base_radius, self.line_of_action_length - np.asarray(s))
 
     def contact_positions(self, angle) -> ContactState:
         """Contact of every pinion tooth at pinion angles ``angle`` [rad].
 
         The angle may span several revolutions (for faults on both gears over the hunting period).
+
+        Parameters
+        ----------
+        angle : float or array_like
+            Pinion angles theta [rad]; zero when pinion tooth 0 enters contact.
         """
         theta = np.atleast_1d(np.asarray(angle, dtype=float))
         z1, z2 = self.pinion.teeth, self.gear.teeth

@@ -255,6 +255,20 @@ def write_csv(path: str | Path, signal: Signal, *, precision: int = 9) -> Path:
 
     The first line is ``# fs = <rate>``; the header row has ``name [unit]`` for channels with a
     unit. :func:`read_csv` reads it back exactly to ``precision`` significant digits.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to write (gzipped when its name ends in ``.gz``); an existing file is replaced.
+    signal : Signal
+        The samples, sampling rate, channel names and units to write.
+    precision : int
+        Significant digits of each sample.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     path = Path(path)
     header = [f"{c} [{u}]" if u else c for c, u in zip(signal.channels, signal.units, strict=True)]
@@ -334,6 +348,20 @@ def read_mat(path: str | Path, *, fs: float | None = None, channels: Channels = 
     axis has the signal length is data: a vector is a channel named after its variable, a matrix
     ``X`` with k columns gives channels ``X_1 .. X_k`` (MATLAB's column numbers). Struct fields
     are named ``struct.field``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.mat`` file (v5 or v7.3).
+    fs : float, optional
+        Sampling rate [Hz]; overrides the file's. Needed when the file gives none.
+    channels : str, int or sequence, optional
+        Channels to keep (names, ``X_1`` for a matrix's columns, or positions); default all.
+
+    Returns
+    -------
+    Signal
+        The samples, one column per channel, with the sampling rate, names, units and metadata.
     """
     path = Path(path)
     if not path.is_file():
@@ -397,6 +425,20 @@ def read_wav(path: str | Path, *, fs: float | None = None, channels: Channels = 
 
     The rate comes from the header (``fs`` overrides it, e.g. for a recorder that was replayed
     at another speed); channels are named ``ch0, ch1, ...``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.wav`` file.
+    fs : float, optional
+        Sampling rate [Hz]; overrides the file's. Needed when the file gives none.
+    channels : str, int or sequence, optional
+        Channels to keep (names ``ch0, ch1, ...`` or positions); default all.
+
+    Returns
+    -------
+    Signal
+        The samples, one column per channel, with the sampling rate, names, units and metadata.
     """
     import soundfile as sf
 
@@ -422,6 +464,21 @@ def read_tdms(path: str | Path, *, fs: float | None = None, channels: Channels =
     ``1 / wf_increment`` (NI waveform property) or a ``fs``/``sampling_rate`` property of the
     channel, group or file; the unit is the ``unit_string`` property. Channels of a different
     length than the first selected one are left out.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.tdms`` file.
+    fs : float, optional
+        Sampling rate [Hz]; overrides the file's. Needed when the file gives none.
+    channels : str, int or sequence, optional
+        Channels to keep (``group/channel`` names, a channel name unique in the file, or
+        positions); default all.
+
+    Returns
+    -------
+    Signal
+        The samples, one column per channel, with the sampling rate, names, units and metadata.
     """
     from nptdms import TdmsFile
 
@@ -471,6 +528,20 @@ def read_uff(path: str | Path, *, fs: float | None = None, channels: Channels = 
 
     Each dataset is a channel named by its ``id1`` line (or ``node<rsp_node>:<rsp_dir>`` when
     empty); the rate is ``1 / abscissa_inc``; the unit is the ordinate axis label.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.uff`` or ``.unv`` file.
+    fs : float, optional
+        Sampling rate [Hz]; overrides the file's. Needed when the file gives none.
+    channels : str, int or sequence, optional
+        Channels to keep (names or positions); default all.
+
+    Returns
+    -------
+    Signal
+        The samples, one column per channel, with the sampling rate, names, units and metadata.
     """
     import pyuff
 
@@ -524,6 +595,20 @@ def read_netcdf(path: str | Path, *, fs: float | None = None, channels: Channels
     acceleration first (``acc_y_h`` with a housing, else ``acc_y_p``), then ``dte``,
     ``mesh_force`` and the other time series; a :meth:`Signal.to_xarray` file gives its own
     channels. The sampling rate is the file's ``fs`` attribute, or the time coordinate's step.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.nc`` file, or the ``.zarr`` directory or file.
+    fs : float, optional
+        Sampling rate [Hz]; overrides the file's. Needed when the file gives none.
+    channels : str, int or sequence, optional
+        Channels to keep (names or positions); default all.
+
+    Returns
+    -------
+    Signal
+        The samples, one column per channel, with the sampling rate, names, units and metadata.
     """
     import xarray as xr
 

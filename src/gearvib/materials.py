@@ -22,7 +22,7 @@ class Material:
     youngs_modulus : float
         Young's modulus E [Pa].
     poisson_ratio : float
-        Poisson's ratio nu [-], in (-1, 0.5).
+        Poisson's ratio nu, in (-1, 0.5).
     density : float
         Density rho [kg/m^3].
     name : str

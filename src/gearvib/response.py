@@ -334,8 +334,23 @@ class Response:
                 cols[f"{kind}_{d}"] = self.channel(f"{kind}_{d}")
         return pd.DataFrame(cols, index=pd.Index(self.time, name="time"))
 
-    def plot(self, channel: str = "dte", **kwargs) -> Any:
-        """Time response and spectrum; see :func:`gearvib.plotting_dynamics.plot_response`."""
-        from .plotting_dynamics import plot_response
+    def plot(self, channel: str = "dte", **kwargs: Any) -> Any:
+        """Time response and spectrum of a channel; see :func:`gearvib.plotting.plot_response`.
+
+        Parameters
+        ----------
+        channel : str
+            A name accepted by :meth:`channel` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...).
+        **kwargs
+            Passed to :func:`~gearvib.plotting.plot_response` (``revolutions``, ``fmax``,
+            ``harmonics``, ``axes``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The new figure (two panels, not registered with pyplot), or the one holding
+            ``axes``; nothing is written (``fig.savefig``).
+        """
+        from .plotting.dynamics import plot_response
 
         return plot_response(self, channel=channel, **kwargs)

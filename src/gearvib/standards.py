@@ -53,7 +53,22 @@ E_STEEL = 206e9
 def iso6336_theoretical_single_stiffness(
     z_n1: float, z_n2: float, x1: float = 0.0, x2: float = 0.0
 ) -> float:
-    """c'_th = 1 / q' [N/(mm um)] for virtual tooth numbers z_n and profile shifts x."""
+    """c'_th = 1 / q' [N/(mm um)] for virtual tooth numbers z_n and profile shifts x.
+
+    Parameters
+    ----------
+    z_n1, z_n2 : float
+        Virtual numbers of teeth of the pinion and the gear, z / cos^3(beta) (the numbers of
+        teeth for spur gears).
+    x1, x2 : float
+        Profile shift coefficients of the pinion and the gear.
+
+    Returns
+    -------
+    float
+        The theoretical single stiffness per unit face width c'_th [N/(mm um)], from q' of
+        ISO 6336-1 eq. (88) with the coefficients :data:`ISO_Q_COEFFICIENTS`.
+    """
     c = ISO_Q_COEFFICIENTS
     q = (
         c[0]
@@ -78,7 +93,18 @@ def basic_rack_factor(
 
 @dataclass(frozen=True)
 class IsoStiffness:
-    """ISO 6336-1 stiffness of a pair: per unit face width and for the whole face."""
+    """ISO 6336-1 stiffness of a pair: per unit face width and for the whole face.
+
+    Attributes
+    ----------
+    single_per_width : float
+        Single stiffness c', the largest stiffness of one tooth pair per unit face width
+        [N/(mm um)].
+    mesh_per_width : float
+        Mesh stiffness c_gamma_alpha, the mean over the mesh per unit face width [N/(mm um)].
+    face_width : float
+        Face width in contact (the narrower of the two gears') [m].
+    """
 
     single_per_width: float  # c' [N/(mm um)]
     mesh_per_width: float  # c_gamma_alpha [N/(mm um)]
@@ -103,10 +129,17 @@ def iso6336_stiffness(
     Parameters
     ----------
     pair : GearPair
+        The spur pair; the stiffness scales with the mean modulus of its materials over steel's.
     blank_factor : float
-        C_R (1 for solid blanks).
+        Gear blank factor C_R (1 for solid blanks).
     theoretical_correction : float
-        C_M (0.8 in the standard).
+        Correction factor C_M from the theoretical to the measured single stiffness (0.8 in the
+        standard).
+
+    Returns
+    -------
+    IsoStiffness
+        The single stiffness c' and the mesh stiffness c_gamma_alpha.
     """
     p, g = pair.pinion, pair.gear
     c_th = iso6336_theoretical_single_stiffness(p.teeth, g.teeth, p.profile_shift, g.profile_shift)

@@ -44,7 +44,8 @@ def parse_quantity(value: str | float | int, dimension: str, name: str = "value"
     Parameters
     ----------
     value : str or float
-        A number, or a number followed by a unit of ``dimension``.
+        A number, or a number followed by a unit of ``dimension``. A bare number is in the SI
+        unit of ``dimension``, except angles (degrees) and rotational speeds (rpm).
     dimension : str
         One of the keys of :data:`UNITS`.
     name : str

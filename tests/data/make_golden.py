@@ -3,10 +3,16 @@
     python tests/data/make_golden.py
 
 Run it only when a change of results is intended, and say why in the commit message.
+
+Each file describes its own cases: a fault is written as ``{"type": "RootCrack", <its fields>}``
+(the class name in ``gearvib`` and every constructor field, SI units, angles in radians), which
+the tests turn back into the fault with ``getattr(gearvib, type)(**fields)``. The tests read
+the cases from the files and never import this script.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import warnings
 from pathlib import Path
@@ -17,7 +23,8 @@ import gearvib as gv
 
 HERE = Path(__file__).parent
 
-#: Faulty cases of the golden master (pinion tooth 0, the reference study's sizes).
+#: Faulty cases of the golden master (pinion tooth 0, the sizes of the study, *Modeling and
+#: Fault Analysis of Spur Gear Dynamics*).
 GOLDEN_FAULTS = {
     "crack 1.5 mm 45 deg": [gv.RootCrack(depth=1.5e-3)],
     "pit 0.7 x 4 x 1 mm": [gv.Pit(length=0.7e-3, width=4e-3, depth=1e-3)],
@@ -25,6 +32,17 @@ GOLDEN_FAULTS = {
         gv.RootCrack(depth=2e-3, width=10e-3, shape="parabolic")
     ],
 }
+
+
+def describe_fault(fault) -> dict:
+    """``{"type": class name, field: value, ...}`` of a fault, every constructor field."""
+    fields = {f.name: getattr(fault, f.name) for f in dataclasses.fields(fault) if f.init}
+    return {"type": type(fault).__name__, **fields}
+
+
+def describe_faults(cases: dict) -> dict:
+    """The description of each case's faults."""
+    return {label: [describe_fault(f) for f in faults] for label, faults in cases.items()}
 
 
 def reference_mesh_stiffness() -> dict:
@@ -35,6 +53,7 @@ def reference_mesh_stiffness() -> dict:
     k, parts = gv.pair_stiffness(pair, s, terms=True)
     return {
         "about": "reference pair, points_per_mesh=64; regenerate with tests/data/make_golden.py",
+        "faulty_cases": describe_faults(GOLDEN_FAULTS),
         "summary": ms.summary(),
         "stiffness_first_two_mesh_periods": ms.stiffness[:128].tolist(),
         "single_pair_s": s.tolist(),
@@ -51,20 +70,22 @@ def reference_mesh_stiffness() -> dict:
 
 #: Dynamic cases of the golden master: the reference pair at 1800 rpm and 20 N m.
 GOLDEN_DYNAMICS = {"healthy": [], "crack 1.5 mm 45 deg": [gv.RootCrack(depth=1.5e-3)]}
-#: Samples of each signal kept (of 0.1 s at 51.2 kHz), and the mesh harmonics kept.
-GOLDEN_SAMPLES, GOLDEN_HARMONICS = 1024, 12
+#: Simulated time [s], samples of each channel kept, and the mesh harmonics kept.
+GOLDEN_DURATION, GOLDEN_SAMPLES, GOLDEN_HARMONICS = 0.1, 1024, 12
 
 
 def reference_dynamics() -> dict:
     """0.1 s of the reference pair's default simulation, healthy and cracked."""
     pair = gv.examples.reference_pair()
     warnings.simplefilter("ignore", gv.FittedRangeWarning)
+    described = describe_faults(GOLDEN_DYNAMICS)
     cases = {}
     for label, faults in GOLDEN_DYNAMICS.items():
-        r = gv.simulate(pair, faults=faults, duration=0.1)
+        r = gv.simulate(pair, faults=faults, duration=GOLDEN_DURATION)
         acc = r.channel("acc_y_p")
         spec = np.abs(np.fft.rfft(acc)) / acc.size  # 10 Hz bins: the mesh harmonics fall on bins
         cases[label] = {
+            "faults": described[label],
             "settling_time": r.settling_time,
             "dte": r.dte[:GOLDEN_SAMPLES].tolist(),
             "mesh_force": r.mesh_force[:GOLDEN_SAMPLES].tolist(),
@@ -76,6 +97,9 @@ def reference_dynamics() -> dict:
     return {
         "about": "reference pair, 1800 rpm, 20 N m, 0.1 s at 51.2 kHz, default recording; "
         "regenerate with tests/data/make_golden.py",
+        "duration": GOLDEN_DURATION,
+        "samples": GOLDEN_SAMPLES,
+        "mesh_harmonics": GOLDEN_HARMONICS,
         "cases": cases,
     }
 

@@ -1,16 +1,17 @@
 """Golden-master regression of the reference pair's simulated response.
 
 0.1 s of ``gearvib.simulate`` at 1800 rpm and 20 N m with the default recording, healthy and
-with the reference study's 1.5 mm root crack: the first 1024 samples of the DTE, the mesh force
-and the pinion's y acceleration, and the first 12 mesh harmonics of that acceleration. Any
-change beyond rounding (1e-7 of each signal's range) fails here. Regenerate (only for an intended
-change, explained in the commit) with ``python tests/data/make_golden.py``.
+with the 1.5 mm root crack of the study (*Modeling and Fault Analysis of Spur Gear Dynamics*):
+the first 1024 samples of the DTE, the mesh force and the pinion's y acceleration, and the first
+12 mesh harmonics of that acceleration. The cases (faults, duration, samples and harmonics kept)
+are described in the file itself. Any change beyond rounding (1e-7 of each channel's range)
+fails here. Regenerate (only for an intended change, explained in the commit) with
+``python tests/data/make_golden.py``.
 """
 
 from __future__ import annotations
 
 import json
-import sys
 import warnings
 from pathlib import Path
 
@@ -19,8 +20,7 @@ import pytest
 
 import gearvib as gv
 
-DATA = Path(__file__).parents[1] / "data"
-GOLDEN = DATA / "golden_reference_dynamics.json"
+GOLDEN = Path(__file__).parents[1] / "data" / "golden_reference_dynamics.json"
 
 
 @pytest.fixture(scope="module")
@@ -28,24 +28,14 @@ def golden():
     return json.loads(GOLDEN.read_text())
 
 
-@pytest.fixture(scope="module")
-def cases():
-    sys.path.insert(0, str(DATA))
-    try:
-        from make_golden import GOLDEN_DYNAMICS, GOLDEN_HARMONICS, GOLDEN_SAMPLES
-    finally:
-        sys.path.remove(str(DATA))
-    return GOLDEN_DYNAMICS, GOLDEN_SAMPLES, GOLDEN_HARMONICS
-
-
 @pytest.mark.parametrize("label", ["healthy", "crack 1.5 mm 45 deg"])
-def test_reference_response_unchanged(golden, cases, label):
-    faults, n, harmonics = cases
+def test_reference_response_unchanged(golden, pair, faults_from_golden, label):
+    n, harmonics = golden["samples"], golden["mesh_harmonics"]
     ref = golden["cases"][label]
-    pair = gv.examples.reference_pair()
+    faults = faults_from_golden(ref["faults"])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
-        r = gv.simulate(pair, faults=faults[label], duration=0.1)
+        r = gv.simulate(pair, faults=faults, duration=golden["duration"])
     assert r.settling_time == pytest.approx(ref["settling_time"], rel=1e-12)
     acc = r.channel("acc_y_p")
     for name, now in (("dte", r.dte), ("mesh_force", r.mesh_force), ("acc_y_p", acc)):
@@ -57,3 +47,10 @@ def test_reference_response_unchanged(golden, cases, label):
     now_h = spec[69 * np.arange(1, harmonics + 1)]
     was_h = np.asarray(ref["acc_y_p_mesh_harmonics"])
     np.testing.assert_allclose(now_h, was_h, rtol=0, atol=1e-7 * was_h.max())
+
+
+def test_the_cases_are_the_studys(golden, faults_from_golden):
+    """The crack case is the study's 1.5 mm root crack at 45 deg on pinion tooth 0."""
+    assert faults_from_golden(golden["cases"]["healthy"]["faults"]) == []
+    (crack,) = faults_from_golden(golden["cases"]["crack 1.5 mm 45 deg"]["faults"])
+    assert crack == gv.RootCrack(depth=1.5e-3, angle=np.deg2rad(45))

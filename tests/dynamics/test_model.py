@@ -10,7 +10,6 @@ from scipy.linalg import eigh
 
 import gearvib as gv
 from gearvib.dynamics import DynamicParameters, Housing, build_model
-from gearvib.dynamics.integrate import mesh_terms
 from gearvib.errors import ParameterError
 
 
@@ -58,7 +57,7 @@ def test_static_deflection_balances_the_load(pair, healthy):
     m = build_model(pair, healthy, torque=20.0, parameters=DynamicParameters(friction=0.0))
     q = m.static_deflection(0.0)
     load = 20.0 / pair.pinion.base_radius
-    k0 = mesh_terms(m, np.array([0.0]))[0][0]
+    k0 = m.mesh_terms(np.array([0.0]))[0][0]
     assert m.loa_vector @ q * k0 == pytest.approx(load, rel=1e-9)
     # the gear pushes the pinion along -y, the pinion pushes the gear along +y
     assert q[m.dofs.index("y_p")] == pytest.approx(-load / 6.56e8, rel=1e-9)
@@ -69,7 +68,7 @@ def test_static_deflection_balances_the_load(pair, healthy):
 def test_friction_reverses_at_pitch_point_and_dissipates(pair, healthy):
     m = build_model(pair, healthy, parameters=DynamicParameters(friction=0.08))
     th = np.linspace(0, pair.mesh_angle * 3, 3001)
-    k, a, bp, bg, _, _ = mesh_terms(m, th)
+    k, a, bp, bg, _, _ = m.mesh_terms(th)
     assert np.all(np.abs(a) <= 1 + 1e-12)
     # a single pair in contact: A = sgn(H) of that pair, which flips at the pitch point
     single = np.isclose(np.abs(a), 1.0)
@@ -82,7 +81,7 @@ def test_friction_reverses_at_pitch_point_and_dissipates(pair, healthy):
     assert np.all(power <= 1e-15)
     # one pair, where is its contact? the pitch crossing of tooth 0 is at local angle phi_p
     phi_p = (pair.s_pitch - pair.s_start) / pair.pinion.base_radius
-    kk, aa, *_ = mesh_terms(m, np.array([phi_p - 1e-6, phi_p + 1e-6]))
+    kk, aa, *_ = m.mesh_terms(np.array([phi_p - 1e-6, phi_p + 1e-6]))
     assert aa[1] - aa[0] > 0.5  # tooth 0's share changes sign from - to +
 
 

@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from gearvib.errors import ParameterError  # noqa: E402
-from gearvib.plotting_dynamics import plot_model  # noqa: E402
+from gearvib.errors import ParameterError
+from gearvib.plotting import plot_model
 
 
 def test_model_figure_is_to_scale_with_every_coordinate(pair, tmp_path):
-    ax = plot_model(pair)
+    fig = plot_model(pair)
+    (ax,) = fig.axes
     (path,) = [ln for ln in ax.lines if ln.get_gid() == "path-of-contact"]
     x, y = path.get_data()
     # the path of contact lies on the line x = R_bp, from s_start to s_end (mm)
@@ -32,7 +29,7 @@ def test_model_figure_is_to_scale_with_every_coordinate(pair, tmp_path):
     )
     assert any(np.allclose(c, expected) for c in centres)
     assert np.hypot(*expected) == pytest.approx(pair.centre_distance * 1e3)
-    ax.figure.savefig(tmp_path / "model.png")
+    fig.savefig(tmp_path / "model.png")
     assert (tmp_path / "model.png").stat().st_size > 10_000
 
 

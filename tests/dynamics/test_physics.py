@@ -4,16 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _helpers import constant_model
 from scipy.signal import find_peaks
 
 import gearvib as gv
 from gearvib.dynamics import DynamicParameters, build_model, simulate, simulate_model
-
-
-def _amp_at(resp, signal, freq):
-    f, a = resp.spectrum(signal, window="boxcar")
-    return float(a[np.argmin(np.abs(f - freq))])
 
 
 def test_quasi_static_limit(pair, healthy):
@@ -34,7 +28,7 @@ def test_quasi_static_limit(pair, healthy):
     assert r.mesh_force.mean() == pytest.approx(load, rel=2e-3)
 
 
-def test_eigenfrequencies_are_the_spectral_peaks_of_a_free_response(pair, healthy):
+def test_eigenfrequencies_are_the_spectral_peaks_of_a_free_response(pair, healthy, constant_model):
     """Constant mean mesh stiffness, no friction, light damping, an impulse: the spectrum of the
     free vibration peaks at the eigenfrequencies of the mean-stiffness system."""
     params = DynamicParameters(friction=0.0, mesh_damping_ratio=0.002, support_damping=5.0)
@@ -56,7 +50,7 @@ def test_eigenfrequencies_are_the_spectral_peaks_of_a_free_response(pair, health
         assert np.min(np.abs(found - fk)) < max(10.0, 2e-3 * fk), fk
 
 
-def test_energy_is_conserved_without_damping_and_friction(pair, healthy):
+def test_energy_is_conserved_without_damping_and_friction(pair, healthy, constant_model):
     """E = T + U - F.q is constant up to RK4's own dissipation, which falls as h^5 or faster
     (a sign error in any generalised force would make E grow or oscillate at O(1))."""
     params = DynamicParameters(friction=0.0, mesh_damping=0.0, support_damping=0.0)
@@ -78,21 +72,21 @@ def test_energy_is_conserved_without_damping_and_friction(pair, healthy):
     assert drift[0] / drift[1] > 16
 
 
-def test_healthy_pair_shows_the_mesh_frequency_and_harmonics(pair, healthy):
+def test_healthy_pair_shows_the_mesh_frequency_and_harmonics(pair, healthy, amp_at):
     r = simulate(pair, mesh=healthy, speed_rpm=1800, torque=20.0, duration=1.0)
     fm = 23 * 30.0
     assert r.metadata["mesh_frequency"] == pytest.approx(fm)
     top = r.dominant_frequencies("dte", count=3)
     assert all(abs(f / fm - round(f / fm)) < 1e-3 for f in top)
     assert top[0] == pytest.approx(fm)
-    a_mesh = _amp_at(r, "dte", fm)
+    a_mesh = amp_at(r, "dte", fm)
     for k in (2, 3):
-        assert _amp_at(r, "dte", k * fm) > 1e-3 * a_mesh
+        assert amp_at(r, "dte", k * fm) > 1e-3 * a_mesh
     # no shaft-rate sidebands on a healthy pair
-    assert _amp_at(r, "dte", fm + 30) < 1e-6 * a_mesh
+    assert amp_at(r, "dte", fm + 30) < 1e-6 * a_mesh
 
 
-def test_crack_adds_an_impulse_per_revolution_and_30_hz_sidebands(pair, healthy, cracked):
+def test_crack_adds_an_impulse_per_revolution_and_30_hz_sidebands(pair, healthy, cracked, amp_at):
     kw = {"speed_rpm": 1800, "torque": 20.0, "duration": 0.5}
     rh = simulate(pair, mesh=healthy, **kw)
     rc = simulate(pair, mesh=cracked, **kw)
@@ -107,10 +101,10 @@ def test_crack_adds_an_impulse_per_revolution_and_30_hz_sidebands(pair, healthy,
     fm = 690.0
     for k in (1, 2, 3):
         for side in (-30.0, 30.0):
-            a_c = _amp_at(rc, "dte", k * fm + side)
-            a_h = _amp_at(rh, "dte", k * fm + side)
+            a_c = amp_at(rc, "dte", k * fm + side)
+            a_h = amp_at(rh, "dte", k * fm + side)
             assert a_c > 100 * a_h
-            assert a_c > 1e-3 * _amp_at(rc, "dte", fm)
+            assert a_c > 1e-3 * amp_at(rc, "dte", fm)
     from gearvib.signal.indicators import kurtosis
 
     assert kurtosis(rc.dte - rc.dte.mean()) > kurtosis(rh.dte - rh.dte.mean())
@@ -129,7 +123,6 @@ def test_pitting_is_a_weaker_repeated_disturbance(pair, healthy, cracked, pitted
     assert np.allclose(per_rev, per_rev[0], rtol=0.05)  # the same disturbance every revolution
 
 
-@pytest.mark.skipif(not hasattr(gv, "RootCrack"), reason="gearvib.RootCrack not exported yet")
 def test_faults_flow_through_simulate(pair):
     r = simulate(pair, faults=[gv.RootCrack(depth=1.5e-3)], duration=0.1)
     h = simulate(pair, duration=0.1)
@@ -175,7 +168,6 @@ def test_housing_acceleration_is_the_sensor(pair, healthy):
     assert abs(f / 690 - round(f / 690)) < 1e-3
 
 
-@pytest.mark.skipif(not hasattr(gv, "MissingTooth"), reason="gearvib.MissingTooth not exported yet")
 def test_missing_tooth_separates_and_reengages_with_backlash(pair):
     """k_m reaches 0 in the missing tooth's single-contact zone: with backlash the teeth part,
     carry no force while apart, and re-engage (drive or back flank) without blowing up."""
@@ -192,7 +184,6 @@ def test_missing_tooth_separates_and_reengages_with_backlash(pair):
     assert (~r.contact_loss).mean() > 0.5  # it re-engages: in contact most of the time
 
 
-@pytest.mark.skipif(not hasattr(gv, "MissingTooth"), reason="gearvib.MissingTooth not exported yet")
 def test_zero_mesh_stiffness_enables_contact_loss_and_stops_on_free_flight(pair):
     """Without backlash a k_m of 0 switches to one-sided contact (with a warning); at 20 N m the
     bare gear inertias fly apart by far more than an elastic deflection: a clear error, not a
@@ -209,57 +200,6 @@ def test_zero_mesh_stiffness_enables_contact_loss_and_stops_on_free_flight(pair)
         simulate(pair, faults=[gv.MissingTooth()], torque=2.0, duration=0.1)
     r = simulate(pair, faults=[gv.MissingTooth()], torque=5.0, duration=0.1, backlash=50e-6)
     assert np.all(np.isfinite(r.dte))
-
-
-def test_recording_is_anti_aliased(pair, healthy):
-    """The stiffness jumps put broadband content above fs / 2 into the accelerations; point
-    samples at 51.2 kHz fold harmonic 74 of the 690 Hz mesh frequency to 51200 - 74 x 690 =
-    140 Hz, a line 40 times the mesh line in the pinion acceleration of a healthy pair. The
-    default recording (interval averages at 4 fs, two half-band stages) keeps it below 1e-3, and leaves
-    in-band lines those of a recording at 8 fs (point samples at fs get even the mesh line of
-    the acceleration wrong by tens of per cent)."""
-    kw = {"mesh": healthy, "duration": 0.2}
-    pts = simulate(pair, antialias=False, **kw)
-    aa = simulate(pair, **kw)
-    fine = simulate(pair, fs=8 * 51_200, **kw)
-    assert aa.settling_time == 0.0
-    for name in ("acc_y_p", "mesh_force", "dte"):
-        ratio_pts = _amp_at(pts, name, 140.0) / _amp_at(pts, name, 690.0)
-        ratio_aa = _amp_at(aa, name, 140.0) / _amp_at(aa, name, 690.0)
-        assert ratio_aa < 1e-3 and ratio_aa < 1e-2 * ratio_pts, name
-        for k in (1, 2, 3):
-            assert _amp_at(aa, name, k * 690.0) == pytest.approx(
-                _amp_at(fine, name, k * 690.0), rel=0.01
-            ), name
-    assert abs(_amp_at(pts, "acc_y_p", 690.0) / _amp_at(aa, "acc_y_p", 690.0) - 1) > 0.2
-    assert np.max(np.abs(aa.dte - pts.dte)) < 0.05 * np.ptp(pts.dte)
-
-
-@pytest.fixture(scope="module")
-def fine_recording(pair, healthy):
-    return simulate(pair, mesh=healthy, duration=1.0, fs=8 * 51_200)
-
-
-@pytest.mark.parametrize(("oversample", "floor"), [(4, 5e-4), (8, 6e-5)])
-def test_recording_is_clean_up_to_0_45_fs(pair, healthy, fine_recording, oversample, floor):
-    """Like a measurement system's decimation filter: over one second of the healthy pair (690
-    mesh periods, 51,200 samples: every line falls on a bin) the lines that are not mesh
-    harmonics, folded from above fs / 2, stay below ``floor`` of the largest harmonic up to
-    0.45 fs in every acceleration (measured 3.5e-4 and 3.6e-5; interval averages instead of
-    triangles left 2.9e-3 and 6.3e-4, and the single-stage filter before them 2.5e-2), and the
-    mesh harmonics up to 0.43 fs match a recording at 8 fs within 0.2 %."""
-    r = simulate(pair, mesh=healthy, duration=1.0, oversample=oversample)
-    f = np.arange(r.time.size // 2 + 1)  # 1 Hz bins
-    harmonic = f % 690 == 0
-    band = f < 0.45 * r.fs
-    for j, dof in enumerate(r.dofs):
-        amp = np.abs(np.fft.rfft(r.acceleration[:, j]))
-        top = amp[harmonic].max()
-        assert amp[band & ~harmonic].max() < floor * top, dof
-        ref = np.abs(np.fft.rfft(fine_recording.acceleration[:, j]))[: f.size] / 8
-        big = harmonic & (f < 0.43 * r.fs) & (amp > 1e-2 * top)
-        ratio = amp[big] / ref[big]
-        assert np.all(np.abs(ratio - 1) < 2e-3), (dof, ratio.min(), ratio.max())
 
 
 def test_no_false_shaft_order_sidebands_around_the_first_mesh_harmonic(pair, healthy, cracked):

@@ -1,9 +1,8 @@
-"""The linear kernel's step maps and the fused anti-aliasing filter against their references.
+"""The linear kernel's step maps against the direct kernel.
 
 The step maps (:func:`gearvib.dynamics.integrate.step_maps`) are the direct RK4 kernel's steps
-written as matrices; the fused filter (:func:`gearvib.dynamics.integrate._decimate`) is the
-interval averages followed by ``scipy.signal.upfirdn``. Both must reproduce their reference to
-rounding, on every signal and with every model option that stays linear.
+written as matrices; they must reproduce it to rounding, on every signal and with every model
+option that stays linear.
 """
 
 from __future__ import annotations
@@ -24,8 +23,7 @@ from gearvib.dynamics import (
     simulate_model,
 )
 from gearvib.dynamics import integrate as itg
-from gearvib.dynamics import simulation as sim
-from gearvib.dynamics.integrate import _decimate, make_schedule, mesh_period_classes, step_maps
+from gearvib.dynamics.integrate import kernel_args, make_schedule, run_kernel, step_maps
 
 CASES = {
     "healthy": {},
@@ -37,10 +35,10 @@ CASES = {
 
 
 def _both(monkeypatch, **kw):
-    monkeypatch.setattr(sim, "MAPS_BREAK_EVEN", 0)
-    monkeypatch.setattr(sim, "USE_STEP_MAPS", False)
+    monkeypatch.setattr(itg, "MAPS_BREAK_EVEN", 0)
+    monkeypatch.setattr(itg, "USE_STEP_MAPS", False)
     direct = simulate(**kw)
-    monkeypatch.setattr(sim, "USE_STEP_MAPS", True)
+    monkeypatch.setattr(itg, "USE_STEP_MAPS", True)
     maps = simulate(**kw)
     return direct, maps
 
@@ -87,7 +85,7 @@ def test_step_maps_with_a_fault_on_the_gear(monkeypatch, pair):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ms = gv.mesh_stiffness(pair, faults=[gv.RootCrack(gear="gear", tooth=5, depth=1e-3)])
-    cls, first = mesh_period_classes(build_model(pair, ms))
+    cls, first = build_model(pair, ms).mesh.mesh_period_classes()
     assert cls.size == 1932 and first.size == 3
     direct, maps = _both(monkeypatch, pair=pair, mesh=ms, duration=0.05, step_factor=0.8)
     _assert_same(direct, maps)
@@ -101,10 +99,10 @@ def test_step_maps_without_a_rigid_body_mode(monkeypatch, pair, healthy):
         i = base.dofs.index(dof)
         k[i, i] += kt
     model = dataclasses.replace(base, stiffness=k, rigid_mode=None)
-    monkeypatch.setattr(sim, "MAPS_BREAK_EVEN", 0)
+    monkeypatch.setattr(itg, "MAPS_BREAK_EVEN", 0)
     out = {}
     for use in (False, True):
-        monkeypatch.setattr(sim, "USE_STEP_MAPS", use)
+        monkeypatch.setattr(itg, "USE_STEP_MAPS", use)
         out[use] = simulate_model(model, duration=0.05, start="static", settle=0.0)
     _assert_same(out[False], out[True])
 
@@ -112,10 +110,10 @@ def test_step_maps_without_a_rigid_body_mode(monkeypatch, pair, healthy):
 def test_divergence_is_reported_at_the_same_time_by_both_kernels(monkeypatch, pair, healthy):
     m = build_model(pair, healthy)
     bad = dataclasses.replace(m, damping=m.damping - 5e5 * np.eye(m.n))
-    monkeypatch.setattr(sim, "MAPS_BREAK_EVEN", 0)
+    monkeypatch.setattr(itg, "MAPS_BREAK_EVEN", 0)
     messages = []
     for use in (False, True):
-        monkeypatch.setattr(sim, "USE_STEP_MAPS", use)
+        monkeypatch.setattr(itg, "USE_STEP_MAPS", use)
         with pytest.raises(IntegrationError, match=r"at t = [0-9.e-]+ s") as info:
             simulate_model(bad, duration=0.1, start="static", settle=0.0)
         messages.append(str(info.value))
@@ -138,19 +136,19 @@ def test_too_many_or_too_large_maps_fall_back_to_the_direct_kernel(
 
 
 def test_mesh_period_classes(pair, healthy, cracked):
-    cls, first = mesh_period_classes(build_model(pair, healthy))
+    cls, first = build_model(pair, healthy).mesh.mesh_period_classes()
     assert first.size == 1 and np.all(cls == 0)
     # a reduced tooth is in contact during two mesh periods (contact ratio between 1 and 2):
     # entering, leaving, and the healthy rest
     model = build_model(pair, cracked)
-    cls, first = mesh_period_classes(model)
+    cls, first = model.mesh.mesh_period_classes()
     assert first.size == 3
     assert np.bincount(cls).tolist().count(1) == 2
     assert 1 < model.mesh.exit_angle / model.mesh.mesh_angle < 2
 
 
 def test_no_step_maps_for_the_nonlinear_model(pair, healthy):
-    model = build_model(pair, healthy, parameters=sim.DynamicParameters(backlash=1e-5))
+    model = build_model(pair, healthy, parameters=gv.DynamicParameters(backlash=1e-5))
     assert step_maps(model, make_schedule(model)) is None
     r = simulate(pair, mesh=healthy, duration=0.1, backlash=1e-5)
     assert r.metadata["kernel"] == "direct"
@@ -163,8 +161,6 @@ def test_short_runs_skip_building_the_maps(pair, healthy):
 
 def test_step_maps_rows_are_the_kernel_steps(pair, healthy):
     """One step of the maps from a random state equals one direct step of the kernel."""
-    from gearvib.dynamics.integrate import kernel_args, run_kernel
-
     model = build_model(pair, healthy)
     sched = make_schedule(model)
     args = kernel_args(model)
@@ -183,76 +179,3 @@ def test_step_maps_rows_are_the_kernel_steps(pair, healthy):
     assert abs(v @ (xm[: model.n] - xd[: model.n])) < 1e-12 * abs(v @ xd[: model.n])
     elastic = np.array([d not in ("theta_p", "theta_g") for d in model.dofs] * 2)
     assert np.all(np.abs(xm - xd)[elastic] < 1e-10 * scale[elastic])
-
-
-@pytest.mark.parametrize("oversample", [4, 8])
-def test_fused_filter_equals_triangle_averages_then_upfirdn_stages(oversample):
-    from scipy.signal import upfirdn
-
-    rng = np.random.default_rng(3)
-    n, m = 5, 40
-    dth = 1.0 / (oversample * 51_200.0)
-    half = sim._filter_half(oversample)
-    pts = (m - 1) * oversample + 2 * half + 3
-    buf = rng.standard_normal((pts + 7, 2 * n))
-    lo = 3
-    p = buf[lo : lo + pts]
-    q, v = p[:, :n], p[:, n:]
-    # interval averages of q, then the triangle (the interval average taken twice)
-    box_q = 0.5 * (q[1:] + q[:-1]) - dth / 12 * (v[1:] - v[:-1])
-    acc = (q[2:] - 2 * q[1:-1] + q[:-2]) / dth**2
-    x = np.hstack([q[1:-1] + dth**2 / 12 * acc, (box_q[1:] - box_q[:-1]) / dth, acc])
-    stages = sim._halfbands(oversample)
-    assert len(stages) == int(np.log2(oversample))
-    for h in stages:
-        # full-overlap rows of each stage: y[i] = sum_j h[j] x[2 i + j] (h symmetric)
-        y = upfirdn(h, x, up=1, down=2, axis=0)[(h.size - 1) // 2 :]
-        x = y[: (x.shape[0] - h.size) // 2 + 1]
-    eq = sim._equaliser(oversample)
-    ref = np.stack([np.convolve(x[:, c], eq, mode="valid") for c in range(x.shape[1])], axis=1)
-    ref = ref[:m]
-    out = np.full((m + 2, 3 * n), np.nan)
-    _decimate(buf, lo, m, n, dth, stages, eq, out, 1)
-    assert np.all(np.isnan(out[0])) and np.all(np.isnan(out[-1]))
-    err = np.abs(out[1:-1] - ref).max(axis=0) / np.abs(ref).max(axis=0)
-    assert err.max() < 1e-12, err
-
-
-@pytest.mark.parametrize("oversample", sim.OVERSAMPLE_CHOICES)
-def test_recording_is_flat_to_0_45_fs_and_stops_from_0_55_fs(oversample):
-    """Triangle averages, half-band stages and equaliser together: flat within FLATNESS up to
-    0.45 fs, 100 dB down from 0.55 fs; the equaliser is what makes it flat."""
-    f = np.linspace(0.0, 0.45, 901)
-    gain = sim.recording_response(oversample, f)
-    assert np.abs(gain - 1).max() < sim.FLATNESS
-    raw = sim.recording_response(oversample, f, equalised=False)
-    assert np.abs(raw - 1).max() > 5 * sim.FLATNESS  # the triangle's droop, corrected
-    stop = sim.recording_response(oversample, np.linspace(0.55, 3.0, 2000))
-    assert 20 * np.log10(np.abs(stop).max()) < -sim.STOPBAND_DB
-
-
-@pytest.mark.parametrize("oversample", sim.OVERSAMPLE_CHOICES)
-def test_halfband_stages_meet_their_specification(oversample):
-    """The last stage (at 2 fs) is flat to 0.45 fs and stops 0.55 fs; each earlier one (at
-    R fs) keeps 0 .. 0.55 fs flat and stops what would fold onto it, (R/2 - 0.55) fs up."""
-    from scipy.signal import freqz
-
-    stages = sim._halfbands(oversample)
-    rates = [oversample // 2**i for i in range(len(stages))]
-    assert rates[-1] == 2
-    for h, rate in zip(stages, rates, strict=True):
-        passband, stopband = (0.45, 0.55) if rate == 2 else (0.55, rate / 2 - 0.55)
-        f, resp = freqz(h, worN=1 << 14, fs=rate)  # frequencies in units of fs
-        gain = np.abs(resp)
-        assert np.all(np.abs(gain[f <= passband] - 1) < 1e-4)
-        assert 20 * np.log10(gain[f >= stopband].max()) < -sim.STOPBAND_DB + 1
-        c = (h.size - 1) // 2
-        even = np.abs(np.arange(h.size) - c) % 2 == 0
-        even[c] = False
-        assert np.all(h[even] == 0) and h[c] != 0
-
-
-def test_oversample_is_checked(pair, healthy):
-    for bad in (3, 2, 64, True, "8"):
-        with pytest.raises(sim.ParameterError, match="oversample"):
-            simulate(pair, mesh=healthy, duration=0.04, oversample=bad)

@@ -49,15 +49,15 @@ def test_am_carrier_gives_exact_sidebands():
     assert row.loc[1, "level_db"] == pytest.approx(20 * np.log10(m / 2), abs=0.02)
     assert row.loc[2, "amplitude"] < 1e-4
     assert row.loc[1, "frequency_hz"] == pytest.approx((z + 1) * fr)
-    assert "re the amplitude at k x carrier" in table.attrs["reference"]
+    assert "re the amplitude at k x carrier" in table.attrs["relative_to"]
     # on the raw spectrum, in Hz, dB re 1 unit
     f, amp = gv.amplitude_spectrum(x[:-1], FS, window="boxcar")
     t2 = gv.sideband_table(
-        f, amp, carrier=z * fr, spacing=fr, harmonics=1, sidebands=1, reference=1.0, unit="Hz"
+        f, amp, carrier=z * fr, spacing=fr, harmonics=1, sidebands=1, relative_to=1.0, unit="Hz"
     )
     lv = t2.set_index("sideband")["level_db"]
     assert lv.loc[1] == pytest.approx(20 * np.log10(a * m / 2), abs=0.01)
-    assert t2.attrs["reference"] == "dB re 1 (signal unit)"
+    assert t2.attrs["relative_to"] == "dB re 1 (signal unit)"
 
 
 def test_order_spectrum_resolution_and_average():

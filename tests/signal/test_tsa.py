@@ -158,7 +158,7 @@ def test_bad_parameters(kwargs, name):
     assert info.value.name == name
 
 
-def test_band_limited_upsampling_removes_false_sidebands_of_a_simulated_acceleration():
+def test_band_limited_upsampling_removes_false_sidebands_of_a_simulated_acceleration(pair):
     """The healthy reference pair's pinion acceleration at 51.2 kHz (1706.7 samples per
     revolution): the interpolation error of its strong high mesh harmonics, changing from tooth
     to tooth, averaged into sidebands around the first mesh harmonic (65 dB below the largest)
@@ -166,7 +166,6 @@ def test_band_limited_upsampling_removes_false_sidebands_of_a_simulated_accelera
     below the crack's, which stay where they are."""
     import warnings
 
-    pair = gv.examples.reference_pair()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         healthy = gv.simulate(pair, duration=2.0)

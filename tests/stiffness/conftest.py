@@ -1,4 +1,4 @@
-"""Fixtures shared by the stiffness tests: the reference pair and its healthy mesh stiffness."""
+"""Fixtures shared by the stiffness tests: the reference pair's healthy mesh stiffness."""
 
 from __future__ import annotations
 
@@ -7,11 +7,6 @@ import warnings
 import pytest
 
 import gearvib as gv
-
-
-@pytest.fixture(scope="module")
-def pair():
-    return gv.examples.reference_pair()
 
 
 @pytest.fixture(scope="module")

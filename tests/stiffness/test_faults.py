@@ -44,7 +44,8 @@ def test_crack_sections_follow_wu_2008():
 
 
 def test_pit_sections_follow_parallel_axis_formula():
-    """Liang et al. (2016) / the reference study: dI = dL d^3/12 + A dA (h - d/2)^2 / (A - dA)."""
+    """Liang et al. (2016) / the study (*Modeling and Fault Analysis of Spur Gear Dynamics*,
+    section 2.3): dI = dL d^3/12 + A dA (h - d/2)^2 / (A - dA)."""
     L, w_s, d = 0.02, 4e-3, 1e-3
     h = np.array([[2.0e-3, 1.6e-3]])
     y = np.array([[1.0e-3, 2.0e-3]])
@@ -85,21 +86,21 @@ FAULTS = [
 
 
 @pytest.mark.parametrize("fault", FAULTS, ids=lambda f: f.label())
-def test_fault_lowers_stiffness_only_in_its_window(pair, healthy, fault):
+def test_fault_lowers_stiffness_only_in_its_contact_interval(pair, healthy, fault):
     ms = faulty(pair, fault)
-    window = ms.window("pinion", 0)
+    interval = ms.contact_interval("pinion", 0)
     assert np.all(ms.stiffness <= healthy.stiffness * (1 + 1e-12))
-    np.testing.assert_array_equal(ms.stiffness[~window], healthy.stiffness[~window])
-    assert np.any(ms.stiffness[window] < healthy.stiffness[window] * (1 - 1e-6))
+    np.testing.assert_array_equal(ms.stiffness[~interval], healthy.stiffness[~interval])
+    assert np.any(ms.stiffness[interval] < healthy.stiffness[interval] * (1 - 1e-6))
 
 
-def _window_mean(ms):
-    return ms.stiffness[ms.window()].mean()
+def _interval_mean(ms):
+    return ms.stiffness[ms.contact_interval()].mean()
 
 
 def test_monotone_in_crack_depth(pair):
     means = [
-        _window_mean(faulty(pair, gv.RootCrack(depth=q * 1e-3)))
+        _interval_mean(faulty(pair, gv.RootCrack(depth=q * 1e-3)))
         for q in (0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
     ]
     assert np.all(np.diff(means) < 0)
@@ -109,32 +110,32 @@ def test_crack_past_centreline_is_continuous(pair):
     crack = gv.RootCrack(depth=1e-3)
     h0, _ = crack.start_point(pair.pinion)
     q_centre = h0 / math.sin(45 * DEG)
-    below = _window_mean(faulty(pair, gv.RootCrack(depth=q_centre * 0.999)))
-    above = _window_mean(faulty(pair, gv.RootCrack(depth=q_centre * 1.001)))
+    below = _interval_mean(faulty(pair, gv.RootCrack(depth=q_centre * 0.999)))
+    above = _interval_mean(faulty(pair, gv.RootCrack(depth=q_centre * 1.001)))
     assert above < below
     assert above == pytest.approx(below, rel=2e-3)
 
 
 def test_monotone_in_pit_length_width_and_area(pair):
     by_length = [
-        _window_mean(faulty(pair, gv.Pit(length=a * 1e-3, width=4e-3, depth=1e-3)))
+        _interval_mean(faulty(pair, gv.Pit(length=a * 1e-3, width=4e-3, depth=1e-3)))
         for a in (0.3, 0.5, 0.7, 0.9, 1.2)
     ]
     by_width = [
-        _window_mean(faulty(pair, gv.Pit(length=0.5e-3, width=f * 20e-3, depth=1e-3)))
+        _interval_mean(faulty(pair, gv.Pit(length=0.5e-3, width=f * 20e-3, depth=1e-3)))
         for f in (0.1, 0.2, 0.4, 0.6, 0.8)
     ]
     by_area = [
-        _window_mean(faulty(pair, gv.Pitting(area_fraction=a, seed=7))) for a in (0.05, 0.15, 0.3)
+        _interval_mean(faulty(pair, gv.Pitting(area_fraction=a, seed=7))) for a in (0.05, 0.15, 0.3)
     ]
     for seq in (by_length, by_width, by_area):
         assert np.all(np.diff(seq) < 0), seq
 
 
 def test_partial_cracks_are_weaker_than_through_cracks(pair):
-    full = _window_mean(faulty(pair, gv.RootCrack(depth=2e-3)))
+    full = _interval_mean(faulty(pair, gv.RootCrack(depth=2e-3)))
     shapes = [
-        _window_mean(faulty(pair, gv.RootCrack(depth=2e-3, width=10e-3, shape=s)))
+        _interval_mean(faulty(pair, gv.RootCrack(depth=2e-3, width=10e-3, shape=s)))
         for s in ("uniform", "linear", "parabolic")
     ]
     assert full < shapes[0]
@@ -155,8 +156,8 @@ def test_broken_tooth_loses_contact_above_the_break_only(pair, healthy):
 
 def test_missing_tooth_opens_the_mesh_in_single_contact(pair, healthy):
     ms = faulty(pair, gv.MissingTooth(tooth=4))
-    window = ms.window("pinion", 4)
-    assert np.all(ms.pair_stiffness[window, 4] == 0)
+    interval = ms.contact_interval("pinion", 4)
+    assert np.all(ms.pair_stiffness[interval, 4] == 0)
     assert ms.stiffness.min() == 0  # contact ratio < 2: somewhere only the missing tooth meshed
     # the missing tooth is the same as a tooth broken at the root
     np.testing.assert_array_equal(ms.stiffness, faulty(pair, gv.BrokenTooth(tooth=4)).stiffness)
@@ -166,13 +167,13 @@ def test_faults_combine_on_one_tooth_and_across_teeth(pair, healthy):
     crack = gv.RootCrack(depth=1.5e-3)
     pit = gv.Pit(length=0.7e-3, width=4e-3, depth=1e-3)
     both = faulty(pair, crack, pit)
-    assert _window_mean(both) < min(
-        _window_mean(faulty(pair, crack)), _window_mean(faulty(pair, pit))
+    assert _interval_mean(both) < min(
+        _interval_mean(faulty(pair, crack)), _interval_mean(faulty(pair, pit))
     )
-    # faults on separate teeth act in separate windows
+    # faults on separate teeth act in separate contact intervals
     far = gv.RootCrack(depth=1.5e-3, tooth=10)
     two = faulty(pair, crack, far)
-    w0, w10 = two.window("pinion", 0), two.window("pinion", 10)
+    w0, w10 = two.contact_interval("pinion", 0), two.contact_interval("pinion", 10)
     np.testing.assert_array_equal(two.stiffness[w0], faulty(pair, crack).stiffness[w0])
     np.testing.assert_array_equal(two.stiffness[w10], faulty(pair, far).stiffness[w10])
 
@@ -180,15 +181,24 @@ def test_faults_combine_on_one_tooth_and_across_teeth(pair, healthy):
 def test_gear_fault_spans_the_hunting_period(pair, healthy):
     ms = faulty(pair, gv.RootCrack(depth=1.5e-3, gear="gear", tooth=5))
     assert ms.revolutions == pair.hunting_revolutions == 84
-    window = ms.window("gear", 5)
+    interval = ms.contact_interval("gear", 5)
     # the gear tooth meets the pinion once per gear revolution: 23 times in 84 pinion turns
-    starts = np.flatnonzero(window & ~np.roll(window, 1))
+    starts = np.flatnonzero(interval & ~np.roll(interval, 1))
     assert starts.size == 23
     tiled = np.tile(healthy.stiffness, 84)
-    assert np.all(ms.stiffness[window] < tiled[window])
-    np.testing.assert_array_equal(ms.stiffness[~window], tiled[~window])
-    summary = ms.window_summary(healthy, "gear", 5)
+    assert np.all(ms.stiffness[interval] < tiled[interval])
+    np.testing.assert_array_equal(ms.stiffness[~interval], tiled[~interval])
+    summary = ms.contact_interval_summary(healthy, "gear", 5)
     assert summary["min_change"] < 0 and summary["mean_change"] < 0
+
+
+def test_the_window_names_are_deprecated(pair, healthy):
+    """``window`` and ``window_summary`` were the names of the contact interval's methods."""
+    ms = faulty(pair, gv.RootCrack(depth=1.5e-3))
+    with pytest.warns(DeprecationWarning, match="contact_interval"):
+        np.testing.assert_array_equal(ms.window("pinion", 0), ms.contact_interval("pinion", 0))
+    with pytest.warns(DeprecationWarning, match="contact_interval_summary"):
+        assert ms.window_summary(healthy) == ms.contact_interval_summary(healthy)
 
 
 def test_pitting_is_reproducible_and_seeded(pair):
@@ -306,9 +316,9 @@ def test_positions_off_the_path_are_refused(pair):
     ],
     ids=lambda f: f.label(),
 )
-def test_faulty_quadrature_matches_adaptive_reference(pair, fault):
+def test_faulty_quadrature_matches_adaptive_quadrature(pair, fault):
     """The rule is split where the faulty sections jump, so it keeps the healthy accuracy."""
-    from gearvib.stiffness.reference import adaptive_tooth_compliance
+    from gearvib.stiffness.adaptive import adaptive_tooth_compliance
 
     gear = pair.pinion
     ft = FaultyTooth.build(fault._primitives(pair), gear.face_width)
@@ -316,8 +326,8 @@ def test_faulty_quadrature_matches_adaptive_reference(pair, fault):
     fast = gv.tooth_compliance(gear, radii, faulty=ft, warn=False)
     tol = 1e-6 if fault.kind != "crack" or fault.shape == "uniform" else 1e-3
     for i, r in enumerate(radii):
-        ref = adaptive_tooth_compliance(gear, r, faulty=ft, epsrel=1e-10)
-        for term, value in ref.items():
+        adaptive = adaptive_tooth_compliance(gear, r, faulty=ft, epsrel=1e-10)
+        for term, value in adaptive.items():
             assert fast[term][i] == pytest.approx(value, rel=tol), (term, r)
 
 
@@ -327,13 +337,13 @@ def test_mismatched_faces_meet_in_the_middle():
     gear = gv.Gear(84, 2e-3, face_width=0.005, bore_radius=0.025, name="gear")
     pair = gv.GearPair(pinion, gear)
     healthy = faulty(pair)
-    window = healthy.window()
+    interval = healthy.contact_interval()
     outside = faulty(pair, gv.Pit(length=0.5e-3, width=6e-3, depth=0.5e-3, face_position=3e-3))
     across = faulty(pair, gv.Pit(length=0.5e-3, width=6e-3, depth=0.5e-3, face_position=10e-3))
     on_pit = across.contact.in_contact[:, 0] & (across.pair_stiffness[:, 0] == 0)
     assert on_pit.any()  # the pit covers the whole common face: contact lost there
     # a pit outside the common face only weakens the tooth's sections, never the contact line
-    assert np.all(outside.pair_stiffness[window, 0] > 0)
+    assert np.all(outside.pair_stiffness[interval, 0] > 0)
     assert np.all(outside.stiffness <= healthy.stiffness * (1 + 1e-12))
 
 

@@ -1,7 +1,7 @@
 """Golden-master regression of the reference pair's mesh stiffness.
 
-Regenerate (only for an intended change, explained in the commit) with
-``python tests/data/make_golden.py``.
+The faulty cases are described in the file itself. Regenerate (only for an intended change,
+explained in the commit) with ``python tests/data/make_golden.py``.
 """
 
 from __future__ import annotations
@@ -23,8 +23,7 @@ def golden():
     return json.loads(GOLDEN.read_text())
 
 
-def test_reference_mesh_stiffness_unchanged(golden):
-    pair = gv.examples.reference_pair()
+def test_reference_mesh_stiffness_unchanged(golden, pair):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         ms = gv.mesh_stiffness(pair, points_per_mesh=64)
@@ -35,8 +34,7 @@ def test_reference_mesh_stiffness_unchanged(golden):
     )
 
 
-def test_reference_single_pair_terms_unchanged(golden):
-    pair = gv.examples.reference_pair()
+def test_reference_single_pair_terms_unchanged(golden, pair):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         k, parts = gv.pair_stiffness(pair, np.array(golden["single_pair_s"]), terms=True)
@@ -45,17 +43,13 @@ def test_reference_single_pair_terms_unchanged(golden):
         np.testing.assert_allclose(parts[key], value, rtol=1e-10, err_msg=key)
 
 
-def test_reference_faulty_cases_unchanged(golden):
-    import sys
-
-    sys.path.insert(0, str(GOLDEN.parent))
-    from make_golden import GOLDEN_FAULTS
-
-    pair = gv.examples.reference_pair()
-    assert set(golden["faulty_first_three_mesh_periods"]) == set(GOLDEN_FAULTS)
+def test_reference_faulty_cases_unchanged(golden, pair, faults_from_golden):
+    cases = golden["faulty_cases"]
+    assert set(golden["faulty_first_three_mesh_periods"]) == set(cases)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
-        for label, faults in GOLDEN_FAULTS.items():
+        for label, described in cases.items():
+            faults = faults_from_golden(described)
             ms = gv.mesh_stiffness(pair, faults=faults, points_per_mesh=64)
             np.testing.assert_allclose(
                 ms.stiffness[: 3 * 64],

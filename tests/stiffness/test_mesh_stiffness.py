@@ -12,7 +12,7 @@ from scipy import integrate
 
 import gearvib as gv
 from gearvib.stiffness import tooth_compliance
-from gearvib.stiffness.reference import adaptive_tooth_compliance
+from gearvib.stiffness.adaptive import adaptive_tooth_compliance
 
 
 @pytest.mark.parametrize("which", ["pinion", "gear"])
@@ -24,8 +24,8 @@ def test_gauss_legendre_matches_adaptive_quadrature(pair, which):
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         gl = tooth_compliance(gear, radii)
     for i, r in enumerate(radii):
-        ref = adaptive_tooth_compliance(gear, r)
-        for term, value in ref.items():
+        adaptive = adaptive_tooth_compliance(gear, r)
+        for term, value in adaptive.items():
             assert gl[term][i] == pytest.approx(value, rel=1e-6), (term, r)
 
 
@@ -98,7 +98,8 @@ def test_single_pair_terms_add_up(healthy):
     sp = healthy.single_pair
     total = sum(v for key, v in sp.items() if key not in ("s", "stiffness"))
     np.testing.assert_allclose(1 / total, sp["stiffness"], rtol=1e-14)
-    # the foundation is a leading term (PHYSICS.md: about 60 % of a tooth's compliance)
+    # the foundation is a leading term (about 60 % of a tooth's compliance at the pitch point of
+    # a 19-tooth pinion)
     share = sp["pinion_foundation"] / (
         sp["pinion_bending"] + sp["pinion_shear"] + sp["pinion_axial"] + sp["pinion_foundation"]
     )
@@ -114,8 +115,8 @@ def test_outputs(healthy, pair, tmp_path):
     assert healthy.interpolate(healthy.angle[5] + 2 * math.pi) == pytest.approx(
         healthy.stiffness[5]
     )
-    ax = healthy.plot(per_pair=True, mesh_periods=2)
-    ax.figure.savefig(tmp_path / "k.png")
+    fig = healthy.plot(per_pair=True, mesh_periods=2)
+    fig.savefig(tmp_path / "k.png")
     assert (tmp_path / "k.png").stat().st_size > 1000
     summary = healthy.summary()
     assert summary["min_stiffness"] <= summary["mean_stiffness"] <= summary["max_stiffness"]

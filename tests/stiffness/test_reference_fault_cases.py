@@ -1,5 +1,5 @@
-"""The reference study's fault cases (sections 3.1, 3.2): trends the study reports, and the
-example script that draws them.
+"""The fault cases of the study (*Modeling and Fault Analysis of Spur Gear Dynamics*,
+sections 3.1, 3.2): trends the study reports, and the example script that draws them.
 
 The study gives no numbers for these cases, only that the reduction grows with crack depth and
 with pit length and width, and that it is more sensitive to pit width. Regenerate the figures and
@@ -20,11 +20,10 @@ pytestmark = pytest.mark.filterwarnings("ignore::gearvib.errors.FittedRangeWarni
 
 
 @pytest.fixture(scope="module")
-def table():
-    pair = gv.examples.reference_pair()
+def table(pair):
     healthy = gv.mesh_stiffness(pair)
     return {
-        group: [gv.mesh_stiffness(pair, faults=[f]).window_summary(healthy) for f in faults]
+        group: [gv.mesh_stiffness(pair, faults=[f]).contact_interval_summary(healthy) for f in faults]
         for group, faults in gv.examples.reference_fault_cases().items()
     }
 

@@ -46,7 +46,8 @@ def test_iso_formulas_reproduce_the_worked_example():
 
 def _pairs():
     steel_uofa = gv.Material(206.8e9, 0.3, 7850)
-    yield "reference 23/84 (reference study, Table 1)", gv.examples.reference_pair()
+    # the study's pair (Modeling and Fault Analysis of Spur Gear Dynamics, Table 1)
+    yield "reference 23/84 (the study's Table 1)", gv.examples.reference_pair()
     # University of Alberta test pair (Tian 2004; Wu, Zuo & Parey 2008): 19/48, m 3.175 mm, 16 mm
     yield (
         "Tian 2004 19/48",
@@ -91,11 +92,11 @@ def test_model_within_band_of_iso(label, pair):
     assert abs(mean - 1) < BAND, f"{label}: mean mesh / ISO c_gamma_alpha b = {mean:.3f}"
 
 
-def test_reference_pair_close_to_iso():
+def test_reference_pair_close_to_iso(pair):
     """The reference pair is a standard solid steel pair: the model is within 5 % of ISO."""
-    pair = gv.examples.reference_pair()
     iso = iso6336_stiffness(pair)
-    # DESIGN.md's sanity values: c' about 14 and c_gamma_alpha about 20 N/(mm um)
+    # ISO 6336-1's usual values for solid steel spur gears: c' about 14 and c_gamma_alpha about
+    # 20 N/(mm um)
     assert 13 < iso.single_per_width < 15 and 19 < iso.mesh_per_width < 22
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)

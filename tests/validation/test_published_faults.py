@@ -35,7 +35,8 @@ SOURCE = {"healthy": 1.52e8, (0.3e-3, 33): 1.47e8, (0.66e-3, 70): 1.38e8}
 
 
 @pytest.fixture(scope="module")
-def pair():
+def chen_shao_pair():
+    """Chen & Shao's 30/25-tooth pair (not the reference pair of the ``pair`` fixture)."""
     steel = gv.Material(200e9, 0.3, 7850)
     return gv.GearPair(
         gv.Gear(30, 2e-3, face_width=0.02, bore_radius=7.6e-3, material=steel, name="pinion"),
@@ -104,8 +105,8 @@ def reductions(pair):
     return out
 
 
-def test_ordering_and_magnitude(pair):
-    r = reductions(pair)
+def test_ordering_and_magnitude(chen_shao_pair):
+    r = reductions(chen_shao_pair)
     shallow, deep = r[(0.3e-3, 33)], r[(0.66e-3, 70)]
     for model in (0, 1):
         assert deep[model] < shallow[model] < 0
@@ -113,6 +114,6 @@ def test_ordering_and_magnitude(pair):
     assert deep[2] < shallow[2] < 0
 
 
-def test_deep_crack_source_value_between_the_two_profiles(pair):
-    ours, classical, source = reductions(pair)[(0.66e-3, 70)]
+def test_deep_crack_source_value_between_the_two_profiles(chen_shao_pair):
+    ours, classical, source = reductions(chen_shao_pair)[(0.66e-3, 70)]
     assert ours > source > classical

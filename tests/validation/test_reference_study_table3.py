@@ -1,8 +1,9 @@
-"""The reference study's Table 3 (simulated indicators for progressive faults), trend by trend.
+"""Table 3 of the study (simulated indicators for progressive faults), trend by trend.
 
-Table 3 of the reference study (``shared/reference-study.txt``) lists, for root cracks of 0.5,
-1.5 and 3.0 mm and pitting of 5, 15 and 30 % of the flank area, the RMS increase over the healthy
-pair, the kurtosis and the "dominant sideband amplitude" of its simulated vibration:
+Table 3 of the study (*Modeling and Fault Analysis of Spur Gear Dynamics*, section 4.3) lists,
+for root cracks of 0.5, 1.5 and 3.0 mm and pitting of 5, 15 and 30 % of the flank area, the RMS
+increase over the healthy pair, the kurtosis and the "dominant sideband amplitude" of its
+simulated vibration:
 
 ============  ========  ========  =========  ==========
 fault         severity  RMS [%]   kurtosis   sideband
@@ -15,13 +16,13 @@ pitting       15 %      +22       4.1        -36 dB
 pitting       30 %      +55       5.5        -31 dB
 ============  ========  ========  =========  ==========
 
-The study does not say which signal, which processing or which sideband definition it used.
+The study does not say which channel, which processing or which sideband definition it used.
 Here: one second of the pinion's y acceleration at 1800 rpm and 20 N m (default recording),
 the largest sideband at 1-3 shaft orders around mesh harmonics 1-10 against the largest mesh
 harmonic. What gearvib reproduces is every trend of the table: each indicator grows with the
 severity of each fault type. Its numbers are not reproduced and are not asserted: the RMS grows
 by 0.03 / 0.25 / 2.1 % for the cracks and 0.4 / 0.9 / 3.9 % for the pitting (a tooth's stiffness
-loss acts over one mesh window in 23, which cannot raise the RMS of the whole revolution by
+loss acts over its contact interval, one mesh cycle in 23, which cannot raise the RMS of the whole revolution by
 15-120 %); the kurtosis of this acceleration is already 7.8 for the healthy pair (its stiffness
 jumps are impulsive) and grows to 8.8; the sidebands are -56 / -38 / -24 dB for the cracks (the
 severe crack within 2 dB of the table) and -39 / -33 / -24 dB for the pitting.
@@ -59,8 +60,7 @@ def _indicators(x: np.ndarray, fs: float) -> dict:
 
 
 @pytest.fixture(scope="module")
-def table():
-    pair = gv.examples.reference_pair()
+def table(pair):
     cases = {"healthy": []}
     for depth in CRACKS:
         cases[f"crack {depth}"] = [gv.RootCrack(depth=depth * 1e-3, angle=math.radians(45))]

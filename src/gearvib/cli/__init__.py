@@ -4,8 +4,12 @@ Each sub-command lives in its own module of this package and registers itself th
 ``register(app)`` function; :data:`COMMAND_MODULES` lists them. Every command runs on the embedded
 default when given no arguments, and ``--json`` prints a machine-readable summary on stdout.
 
-Errors in the user's input (:class:`gearvib.errors.ParameterError`, a bad config file, a missing
-file) are printed as one line on stderr and the process exits with status 2, without a traceback.
+Errors in the user's input are printed as one line on stderr and the process exits with status 2,
+without a traceback: gearvib's own errors (:class:`gearvib.errors.GearvibError`, among them
+:class:`~gearvib.errors.ParameterError` for a wrong value or a bad config file), a file that
+cannot be read or written, a usage error of the command line, and a missing optional dependency
+(the message names the extra to install). Any other exception is a bug: it propagates with its
+traceback (exit status 1).
 """
 
 from __future__ import annotations
@@ -18,6 +22,31 @@ import typer
 from ..errors import GearvibError
 
 COMMAND_MODULES: tuple[str, ...] = ("stiffness", "analyze", "simulate")
+
+#: Optional dependencies (top-level module names) -> the extra of gearvib that installs them.
+OPTIONAL_DEPENDENCIES: dict[str, str] = {
+    "zarr": "data",
+    "numcodecs": "data",
+    "pyarrow": "data",
+    "h5netcdf": "data",
+    "pyuff": "io",
+    "nptdms": "io",
+    "pymatreader": "io",
+    "soundfile": "io",
+    "h5py": "io",
+    "dask": "dist",
+    "distributed": "dist",
+    "jinja2": "report",
+}
+
+#: Errors of files named by the user: one line, not a traceback.
+FILE_ERRORS = (
+    FileNotFoundError,
+    FileExistsError,
+    IsADirectoryError,
+    NotADirectoryError,
+    PermissionError,
+)
 
 app = typer.Typer(
     name="gearvib",
@@ -33,18 +62,33 @@ def _root() -> None:
     """gearvib: spur-gear vibration simulation and gear condition indicators."""
 
 
-def _register_all() -> None:
-    for name in COMMAND_MODULES:
+for _name in COMMAND_MODULES:
+    importlib.import_module(f"{__name__}.{_name}").register(app)
+
+
+def _usage_errors() -> tuple[type[Exception], ...]:
+    """Click's base exception (usage errors, bad option values): typer vendors its own click
+    from version 0.22 on, earlier versions use click itself."""
+    found = []
+    for module in ("typer._click.exceptions", "click.exceptions"):
         try:
-            module = importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:  # a command whose module is not written yet
-            if exc.name == f"{__name__}.{name}":
-                continue
-            raise
-        module.register(app)
+            found.append(importlib.import_module(module).ClickException)
+        except (ImportError, AttributeError):
+            continue
+    return tuple(found)
 
 
-_register_all()
+USAGE_ERRORS = _usage_errors()
+
+
+def _missing_module(exc: BaseException | None) -> str:
+    """The top-level name of the module whose import failed (libraries such as xarray re-raise
+    the ``ModuleNotFoundError`` of an optional dependency as an ``ImportError`` of their own)."""
+    while exc is not None:
+        if isinstance(exc, ImportError) and exc.name:
+            return exc.name.partition(".")[0]
+        exc = exc.__cause__ or exc.__context__
+    return ""
 
 
 def fail(message: str, status: int = 2) -> None:
@@ -54,34 +98,31 @@ def fail(message: str, status: int = 2) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console-script entry point: run the app, turning input errors into one-line messages."""
+    """Console-script entry point: run the app, turning input errors into one-line messages.
+
+    Only the user's errors are caught (see the module docstring); a bug's exception propagates.
+    """
     try:
-        app(args=argv, prog_name="gearvib", standalone_mode=False)
-    except SystemExit:
-        raise
-    except (GearvibError, ValueError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        status = app(args=argv, prog_name="gearvib", standalone_mode=False)
+    except (GearvibError, *FILE_ERRORS) as exc:
         fail(str(exc))
-    except ImportError as exc:  # an optional dependency of the requested format or reader
-        fail(
-            f"{exc} (optional dependencies: pip install 'gearvib[data]' for Zarr, Parquet and "
-            "HDF5 NetCDF; 'gearvib[io]' for MAT, WAV, TDMS and UFF files)"
-        )
-    except KeyboardInterrupt:
+    except ImportError as exc:
+        extra = OPTIONAL_DEPENDENCIES.get(_missing_module(exc))
+        if extra is None:  # a missing part of gearvib or of a required dependency: a bug
+            raise
+        fail(f"{exc} (an optional dependency: pip install 'gearvib[{extra}]')")
+    except (KeyboardInterrupt, typer.Abort):
         typer.echo("gearvib: interrupted", err=True)
         raise SystemExit(130) from None
-    except Exception as exc:  # usage errors of typer's click, and anything unexpected
-        kind = type(exc).__name__
-        if kind == "Abort":
-            raise SystemExit(130) from None
-        if kind == "Exit":
-            raise SystemExit(getattr(exc, "exit_code", 0)) from None
-        format_message = getattr(exc, "format_message", None)
-        if callable(format_message):
-            message = format_message()
-            if not message:  # "gearvib" alone: the help was shown
-                raise SystemExit(0) from None
-            fail(message)
-        fail(f"{kind}: {exc}", status=1)
+    except USAGE_ERRORS as exc:
+        message = exc.format_message()
+        if not message:  # "gearvib" alone: the help was shown
+            raise SystemExit(0) from None
+        fail(message)
+    if status == 130:  # typer turns a KeyboardInterrupt into Exit(130)
+        typer.echo("gearvib: interrupted", err=True)
+    if isinstance(status, int) and status:  # typer.Exit(code) inside a command
+        raise SystemExit(status)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -139,6 +139,7 @@ def _analyze_one(
             speed = 30.0
         x = synthetic_gear_signal(fs=rate, duration=2.0, teeth=teeth, shaft_hz=30.0)
         name, tach_data, source = "synthetic", None, "synthetic (23 teeth, 30 Hz, fault 0.3)"
+        unit = None
         if tacho is not None:
             raise ParameterError("--tacho", tacho, "a channel of FILE (no FILE given)")
         if channel is not None:
@@ -157,7 +158,7 @@ def _analyze_one(
         ch = sig.index(channel) if channel is not None else others[0]
         x = sig.data[:, ch]
         tach_data = None if tacho is None else sig.channel(tacho)
-        rate, name = sig.fs, sig.channels[ch]
+        rate, name, unit = sig.fs, sig.channels[ch], sig.units[ch] or None
         source = f"{file} [{name}]"
     result = analyze_signal(
         x,
@@ -170,9 +171,12 @@ def _analyze_one(
         residual_variances=history_r,
         envelope_variances=history_e,
     )
-    figures = (
-        result.plot(out, stem=(file.name.split(".")[0] if file else "synthetic")) if plot else []
-    )
+    figures = []
+    if plot:
+        from ._figures import save_analysis_figures
+
+        stem = file.name.split(".")[0] if file else "synthetic"
+        figures = save_analysis_figures(result, out, stem=stem, unit=unit)
     summary = {
         "file": str(file) if file else None,
         "channel": name,
@@ -184,7 +188,7 @@ def _analyze_one(
     }
     table = result.sidebands
     summary["sidebands"] = {
-        "reference": table.attrs["reference"],
+        "relative_to": table.attrs["relative_to"],
         "rows": [
             {
                 "harmonic": int(r.harmonic),
@@ -212,7 +216,7 @@ def _print_one(summary, result):
     for k, v in result.indicators.items():
         typer.echo(f"  {k:<{width}}  {v:.6g}")
     first = table[table["harmonic"] == 1]
-    typer.echo(f"sidebands of 1 x mesh ({table.attrs['reference']}):")
+    typer.echo(f"sidebands of 1 x mesh ({table.attrs['relative_to']}):")
     for r in first.itertuples():
         typer.echo(
             f"  {r.sideband:+d}  order {r.position:g}  {r.amplitude:.4g}  {r.level_db:7.2f} dB"

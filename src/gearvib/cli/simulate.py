@@ -1,8 +1,8 @@
 """``gearvib simulate``: the vibration of a gear pair at a speed and load, healthy or faulty.
 
-Writes the signals (NetCDF by default, or Zarr; CSV on request) and a figure of the time
+Writes the response (NetCDF by default, or Zarr; CSV on request) and a figure of the time
 response and spectrum; ``--json`` prints a summary (RMS, peak, kurtosis and dominant frequencies
-of the chosen signal, and how the run went).
+of the chosen channel of the response, and how the run went).
 
 A fault is given as ``KIND:key=value,...`` with KIND one of crack, pit, pitting, spall, chipping,
 broken, missing and values with units (``crack:depth=1.5mm,angle=45deg,tooth=0``), exactly as for
@@ -36,7 +36,12 @@ def _settings(config: Path | None):
 
         cfg = ConfigFile()
         return examples.reference_pair(), cfg, []
-    cfg = load_config(config)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DeprecationWarning)
+        cfg = load_config(config)
+    for w in caught:  # a renamed key: still read, with a note
+        if issubclass(w.category, DeprecationWarning):
+            typer.echo(f"gearvib: note: {config.name}: {w.message}", err=True)
     faults = faults_from_config(cfg)
     return pair_from_config(cfg), cfg, faults
 
@@ -50,8 +55,19 @@ _KEYS = {
     "step": "step",
     "oversample": "oversample",
     "backlash": "backlash",
-    "signal": "signal",
+    "channel": "channel",
 }
+
+
+def _housing_keys(table: dict, housing_type) -> dict:
+    """The ``[simulation.housing]`` table, refused with the keys allowed if it has another."""
+    import inspect
+
+    allowed = list(inspect.signature(housing_type).parameters)
+    for key, v in table.items():
+        if key not in allowed:
+            raise ParameterError(f"housing.{key}", v, "a key of housing: " + ", ".join(allowed))
+    return table
 
 
 def _status():
@@ -113,11 +129,11 @@ def simulate(
     backlash: Annotated[
         str | None, typer.Option(help="Backlash along the line of action (enables contact loss).")
     ] = None,
-    signal: Annotated[
+    channel: Annotated[
         str | None,
         typer.Option(
-            help="Signal for the summary and figure (dte, mesh_force, acc_y_p ...; sensor: "
-            "the casing accelerometer, acc_y_h with a housing, else acc_y_p)."
+            help="Channel of the response for the summary and figure (dte, mesh_force, "
+            "acc_y_p ...; sensor: the casing accelerometer, acc_y_h with a housing, else acc_y_p)."
         ),
     ] = None,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output folder.")] = Path("gearvib-out"),
@@ -140,7 +156,7 @@ def simulate(
     plot: Annotated[bool, typer.Option(help="Write the PNG figure.")] = True,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
-    """Simulate the reference pair (or --config) at a speed and load; write signals and a figure."""
+    """Simulate the reference pair (or --config) at a speed and load; write the response and a figure."""
     from ..config import parse_fault
     from ..dynamics import DynamicParameters, Housing
     from ..dynamics import simulate as run
@@ -159,7 +175,7 @@ def simulate(
         "step": step,
         "backlash": backlash,
         "oversample": oversample,
-        "signal": signal,
+        "channel": channel,
     }
 
     def named(key: str) -> str:
@@ -194,26 +210,34 @@ def simulate(
         bl = value("backlash")
         if bl is not None:
             text = str(bl).strip().lower()
-            bl = math.inf if text in ("inf", "infinity") else parse_quantity(bl, "length", "")
-        housing = None if sc.housing is None else Housing(**sc.housing)
+            bl = (
+                math.inf
+                if text in ("inf", "infinity")
+                else parse_quantity(bl, "length", "backlash")
+            )
+        housing = None if sc.housing is None else Housing(**_housing_keys(sc.housing, Housing))
         params = DynamicParameters(
-            support_stiffness=parse_quantity(sc.support_stiffness, "stiffness", ""),
-            support_damping=parse_quantity(sc.support_damping, "damping", ""),
+            support_stiffness=parse_quantity(
+                sc.support_stiffness, "stiffness", "support_stiffness"
+            ),
+            support_damping=parse_quantity(sc.support_damping, "damping", "support_damping"),
             friction=sc.friction,
             mesh_damping_ratio=sc.mesh_damping_ratio,
             mesh_damping=None
             if sc.mesh_damping is None
-            else parse_quantity(sc.mesh_damping, "damping", ""),
+            else parse_quantity(sc.mesh_damping, "damping", "mesh_damping"),
             backlash=bl,
             housing=housing,
         )
-        sig = value("signal")
+        sig = value("channel")
         with warnings.catch_warnings(), _status():
             warnings.simplefilter("ignore")
             resp = run(pair, faults=faults, parameters=params, **kw)
         resp.channel(sig)  # a bad name fails here, before anything is written
     except ParameterError as exc:
         raise _renamed(exc, named, config) from None
+    if out.exists() and not out.is_dir():
+        raise ParameterError("--out", str(out), "a folder (a file of that name exists)")
     out.mkdir(parents=True, exist_ok=True)
     ds = resp.to_xarray()
     if fmt == "zarr":
@@ -232,15 +256,9 @@ def simulate(
         resp.to_pandas().to_csv(csv_path)
     png_path = None
     if plot:
-        from ..plotting import use_agg_if_headless
+        from ._figures import save_figure
 
-        use_agg_if_headless()
-        import matplotlib.pyplot as plt
-
-        axes = resp.plot(channel=sig)
-        png_path = out / "simulate.png"
-        axes[0].figure.savefig(png_path, dpi=120)
-        plt.close(axes[0].figure)
+        png_path = save_figure(resp.plot(channel=sig), out / "simulate.png", dpi=120)
     summary = resp.summary(sig)
     summary.update(
         {

@@ -81,17 +81,14 @@ def stiffness(
     table.to_csv(csv_path, index=False)
     png_path = out / "stiffness.png"
     if plot:
-        from ..plotting import use_agg_if_headless
-
-        use_agg_if_headless()
-        import matplotlib.pyplot as plt
+        from ..plotting.stiffness import plot_fault_window
+        from ._figures import save_figure
 
         if faults:
-            ax = _fault_figure(healthy, ms, faults)
+            fig = plot_fault_window(healthy, ms)
         else:
-            ax = ms.plot(per_pair=True, mesh_periods=3)
-        ax.figure.savefig(png_path, dpi=130)
-        plt.close(ax.figure)
+            fig = ms.plot(per_pair=True, mesh_periods=3)
+        save_figure(fig, png_path, dpi=130)
 
     summary = ms.summary()
     summary.update(
@@ -103,7 +100,7 @@ def stiffness(
             "png": str(png_path) if plot else None,
             "notes": notes,
             "faults": [
-                {"fault": repr(f), **ms.window_summary(healthy, f.gear, f.tooth)} for f in faults
+                {"fault": repr(f), **ms.contact_interval_summary(healthy, f.gear, f.tooth)} for f in faults
             ],
         }
     )
@@ -122,7 +119,7 @@ def stiffness(
     table.add_row("max single-pair stiffness [N/m]", f"{summary['max_single_pair_stiffness']:.4e}")
     for f, row in zip(faults, summary["faults"], strict=True):
         table.add_row(
-            f"{f.label()}, {f.gear} tooth {f.tooth}: window min / mean change",
+            f"{f.label()}, {f.gear} tooth {f.tooth}: contact interval min / mean change",
             f"{row['min_change']:+.2%} / {row['mean_change']:+.2%}",
         )
     console = Console()
@@ -130,35 +127,3 @@ def stiffness(
     for note in notes:
         Console(stderr=True).print(f"note: {note}", style="yellow")
     console.print(f"wrote {csv_path}" + (f" and {png_path}" if plot else ""))
-
-
-def _fault_figure(healthy, ms, faults):
-    """Healthy and faulty stiffness around the first fault's window."""
-    import matplotlib.pyplot as plt
-
-    f = faults[0]
-    window = ms.window(f.gear, f.tooth)
-    first = int(np.flatnonzero(window)[0])
-    n = ms.stiffness.size
-    n_mesh = n // (ms.pair.pinion.teeth * ms.revolutions)
-    offset = np.arange(-2 * n_mesh, 4 * n_mesh)
-    idx = np.mod(first + offset, n)
-    step = ms.angle[1] - ms.angle[0]
-    ang = np.degrees(ms.angle[first] + offset * step)
-    k_h = np.tile(healthy.stiffness, n // healthy.stiffness.size)
-    _, ax = plt.subplots(figsize=(8, 3.6), layout="constrained")
-    ax.step(ang, k_h[idx] / 1e8, where="post", lw=1.2, color="0.4", label="healthy")
-    ax.step(
-        ang,
-        ms.stiffness[idx] / 1e8,
-        where="post",
-        lw=1.4,
-        color="C3",
-        label="; ".join(x.label() for x in faults),
-    )
-    ax.set_xlabel("pinion angle [deg]")
-    ax.set_ylabel(r"mesh stiffness $k_m$ [$10^8$ N/m]")
-    ax.set_title(f"{f.gear} tooth {f.tooth} in mesh", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="center")
-    return ax

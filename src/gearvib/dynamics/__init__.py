@@ -2,52 +2,81 @@
 
 Public names
 ------------
-simulate, simulate_batch, simulate_model
-    A gear pair (or an assembled model) at a speed and load -> :class:`gearvib.response.Response`.
-DynamicParameters, Housing, StaticTransmissionError
-    Model parameters (supports, friction, mesh damping, backlash, profile error, housing).
-build_model, DynamicModel
-    The assembled ``M q'' + C q' + K(t) q = F`` model (eigenfrequencies, static deflection).
-RigidBody, SpringDamper, GearMesh, assemble
-    Components with M, C, K on named DOFs, for adding DOFs without touching the solver.
-IntegrationError, warmup
-    Errors of the integration; compile (or load) the numba kernels.
+Simulation
+    simulate, simulate_model
+        A gear pair (or an assembled model) at a speed and load -> :class:`Response`.
+    simulate_batch, case_key
+        Many cases on all cores, resumable into a folder.
+    Response
+        The simulated vibration: every DOF, mesh force, DTE, with plotting and export.
+    warmup
+        Compile (or load from the cache) the numba kernels.
+Parameters
+    DynamicParameters, Housing, StaticTransmissionError, LITERATURE_DEFAULTS
+        Supports, friction, mesh damping, backlash, profile error, housing; literature defaults.
+The model
+    build_model, DynamicModel, GearMesh, ContactLossWarning
+        The assembled ``M q'' + C q' + K(t) q = F`` model (eigenfrequencies, static deflection).
+    RigidBody, SpringDamper, assemble
+        Components with M, C, K on named DOFs, for adding DOFs without touching the solver.
+Integration
+    IntegrationError, make_schedule, step_maps, steady_state, solve_adaptive
+        The step grid, the linear model's step maps, the periodic steady state, and the adaptive
+        cross-check.
 
-The sign conventions, friction model and rigid-body treatment are documented once, in
-:mod:`gearvib.dynamics.model`; the step choice in :mod:`gearvib.dynamics.integrate`.
+Modules
+-------
+============== ==========================================================================
+module         what it owns (it imports only the modules above it in this table)
+============== ==========================================================================
+parameters     DynamicParameters, Housing, StaticTransmissionError, LITERATURE_DEFAULTS
+components     RigidBody, SpringDamper, assemble
+_kernels       every compiled (numba) function, KernelArgs, MeshArgs, StepMaps
+mesh           GearMesh: contact intervals, the contact law and mesh terms over arrays
+model          the sign conventions, DynamicModel, build_model
+integrate      the step grid, kernel arguments, step maps, running a kernel
+recording      the measurement system's anti-aliasing filter and the recording loop
+steady         periodic steady state, start and settle planning
+response       Response
+simulation     simulate, simulate_model, check_run_options, warmup
+batch          simulate_batch, case_key
+adaptive       solve_adaptive (scipy.integrate.solve_ivp cross-check)
+============== ==========================================================================
 """
 
-from .integrate import IntegrationError, warmup
-from .model import (
-    LITERATURE_DEFAULTS,
-    DynamicModel,
-    DynamicParameters,
-    GearMesh,
-    Housing,
-    RigidBody,
-    SpringDamper,
-    StaticTransmissionError,
-    assemble,
-    build_model,
-)
-from .simulation import DEFAULT_FS, simulate, simulate_batch, simulate_model, steady_state
+from .adaptive import solve_adaptive
+from .batch import case_key, simulate_batch
+from .components import RigidBody, SpringDamper, assemble
+from .integrate import IntegrationError, make_schedule, step_maps
+from .mesh import GearMesh
+from .model import ContactLossWarning, DynamicModel, build_model
+from .parameters import LITERATURE_DEFAULTS, DynamicParameters, Housing, StaticTransmissionError
+from .simulation import DEFAULT_FS, simulate, simulate_model, warmup
+from .steady import steady_state
+from ..response import Response
 
 __all__ = [
     "simulate",
-    "simulate_batch",
     "simulate_model",
-    "steady_state",
+    "simulate_batch",
+    "case_key",
+    "Response",
+    "warmup",
     "DEFAULT_FS",
     "DynamicParameters",
     "Housing",
     "StaticTransmissionError",
+    "LITERATURE_DEFAULTS",
     "DynamicModel",
     "build_model",
+    "GearMesh",
+    "ContactLossWarning",
     "RigidBody",
     "SpringDamper",
-    "GearMesh",
     "assemble",
     "IntegrationError",
-    "warmup",
-    "LITERATURE_DEFAULTS",
+    "make_schedule",
+    "step_maps",
+    "steady_state",
+    "solve_adaptive",
 ]

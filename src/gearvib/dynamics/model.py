@@ -102,26 +102,24 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from scipy.linalg import eigh
 
 from ..errors import ParameterError, check_range
 from ..geometry import GearPair
+from .components import RigidBody, SpringDamper, assemble
+from .mesh import PAIR_DOFS, GearMesh, contact_force, gear_mesh
+from .parameters import DynamicParameters
 
 __all__ = [
-    "DynamicParameters",
-    "Housing",
-    "StaticTransmissionError",
-    "RigidBody",
-    "SpringDamper",
-    "GearMesh",
     "DynamicModel",
     "build_model",
-    "assemble",
-    "LITERATURE_DEFAULTS",
     "ContactLossWarning",
+    "PAIR_DOFS",
+    "HOUSING_DOFS",
+    "DOF_UNITS",
 ]
 
 
@@ -129,395 +127,8 @@ class ContactLossWarning(UserWarning):
     """The model was switched to contact loss because no tooth pair carries load somewhere."""
 
 
-#: Literature values used as defaults, with where they come from.
-LITERATURE_DEFAULTS = {
-    "support_stiffness": (
-        6.56e8,
-        "N/m",
-        "bearing stiffness of small test-rig pairs, quoted in PHYSICS.md (papers not seen)",
-    ),
-    "support_damping": (
-        1.8e3,
-        "N s/m",
-        "bearing damping of small test-rig pairs, quoted in PHYSICS.md (papers not seen)",
-    ),
-    "friction": (
-        0.05,
-        "",
-        "equivalent friction coefficient, 0.03 to 0.1 in the literature "
-        "(PHYSICS.md; Vaishya & Singh 2001)",
-    ),
-    "mesh_damping_ratio": (
-        0.07,
-        "",
-        "mesh damping ratio, 0.03 to 0.17 in the literature (Kahraman & Singh 1991)",
-    ),
-}
-
-
-@dataclass(frozen=True)
-class StaticTransmissionError:
-    """Static transmission error (profile error) excitation, periodic in the mesh cycle.
-
-    ``e(theta) = sum_k amplitudes[k] cos((k + 1) z1 theta + phases[k])`` along the line of action,
-    with ``theta`` the pinion angle: harmonic k + 1 of the mesh frequency. The mesh force becomes
-    ``k_m (delta - e) + c_m (delta' - e')``.
-
-    Parameters
-    ----------
-    amplitudes : sequence of float
-        Amplitude of each mesh harmonic [m] (>= 0, below 1 mm).
-    phases : sequence of float, optional
-        Phase of each harmonic [rad] (default 0).
-    """
-
-    amplitudes: tuple[float, ...] = ()
-    phases: tuple[float, ...] = ()
-
-    def __post_init__(self) -> None:
-        amps = tuple(float(a) for a in np.atleast_1d(self.amplitudes))
-        for i, a in enumerate(amps):
-            check_range(
-                f"transmission_error.amplitudes[{i}]", a, 0.0, 1e-3, low_inclusive=True, unit="m"
-            )
-        ph = tuple(float(p) for p in np.atleast_1d(self.phases)) if len(self.phases) else ()
-        if ph and len(ph) != len(amps):
-            raise ParameterError(
-                "transmission_error.phases", ph, f"{len(amps)} phases, one per amplitude"
-            )
-        object.__setattr__(self, "amplitudes", amps)
-        object.__setattr__(self, "phases", ph or (0.0,) * len(amps))
-
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Amplitudes [m], harmonic orders and phases [rad] as arrays (for the kernels)."""
-        n = len(self.amplitudes)
-        return (
-            np.array(self.amplitudes, float),
-            np.arange(1, n + 1, dtype=float),
-            np.array(self.phases, float),
-        )
-
-    def value(self, angle, teeth: int) -> np.ndarray:
-        """e [m] at pinion angles ``angle`` [rad] for a pinion of ``teeth`` teeth."""
-        a, o, p = self.arrays()
-        th = np.asarray(angle, float)[..., None]
-        return np.sum(a * np.cos(o * teeth * th + p), axis=-1)
-
-
-@dataclass(frozen=True)
-class Housing:
-    """A housing (or bearing pedestal) carrying both gears' supports: x and y DOFs ``x_h, y_h``.
-
-    The gears' supports connect each gear centre to the housing instead of to the ground; the
-    housing sits on its own mounts to the ground. Its acceleration is what an accelerometer on
-    the casing measures. The defaults are illustrative for a small test-rig gearbox; identify
-    them from an impact test (FRF updating) for a real rig.
-
-    Parameters
-    ----------
-    mass : float
-        Housing mass taking part in the motion [kg] (default 5 kg).
-    stiffness : float or (float, float)
-        Mount stiffness to the ground in x and y [N/m] (default 1e8).
-    damping : float or (float, float)
-        Mount damping in x and y [N s/m] (default 2e3).
-    """
-
-    mass: float = 5.0
-    stiffness: float | tuple[float, float] = 1.0e8
-    damping: float | tuple[float, float] = 2.0e3
-
-    def __post_init__(self) -> None:
-        check_range("housing.mass", self.mass, 0.0, 1e5, unit="kg")
-        k = _pair_of(self.stiffness, "housing.stiffness")
-        c = _pair_of(self.damping, "housing.damping")
-        for i, v in enumerate(k):
-            check_range(f"housing.stiffness[{'xy'[i]}]", v, 0.0, 1e13, unit="N/m")
-        for i, v in enumerate(c):
-            check_range(
-                f"housing.damping[{'xy'[i]}]", v, 0.0, 1e8, low_inclusive=True, unit="N s/m"
-            )
-        object.__setattr__(self, "stiffness", k)
-        object.__setattr__(self, "damping", c)
-
-
-def _pair_of(value, name: str) -> tuple[float, float]:
-    if np.ndim(value) == 0:
-        return (float(value), float(value))
-    v = tuple(float(x) for x in value)
-    if len(v) != 2:
-        raise ParameterError(name, value, "one number or (x, y)")
-    return v
-
-
-@dataclass(frozen=True)
-class DynamicParameters:
-    """Parameters of the dynamic model besides the gears' geometry, masses and inertias.
-
-    Defaults are literature values (:data:`LITERATURE_DEFAULTS`): support stiffness 6.56e8 N/m
-    and damping 1.8e3 N s/m (quoted in PHYSICS.md, papers not seen), friction coefficient 0.05,
-    mesh damping ratio 0.07.
-
-    Parameters
-    ----------
-    support_stiffness : float or (float, float)
-        Bearing stiffness of both gears in x and y [N/m], > 0.
-    support_damping : float or (float, float)
-        Bearing damping of both gears in x and y [N s/m], >= 0.
-    pinion_support, gear_support : (kx, ky, cx, cy) or None
-        Per-gear overrides [N/m, N/m, N s/m, N s/m].
-    friction : float
-        Equivalent Coulomb friction coefficient f in [0, 0.5].
-    mesh_damping_ratio : float
-        Mesh damping ratio zeta in [0, 1), used when ``mesh_damping`` is None:
-        ``c_m = 2 zeta sqrt(k_mean m_e)``, ``m_e = I_p I_g / (R_bp^2 I_g + R_bg^2 I_p)``.
-    mesh_damping : float or None
-        Mesh damping c_m [N s/m] given as a value (overrides the ratio).
-    backlash : float or None
-        ``None``: linear mesh (no contact loss; the contact-loss flag marks where the mesh force
-        would pull). A value b >= 0 [m, along the LOA]: the teeth separate when the deflection
-        drops below zero and the mesh force is zero until the back flanks meet at ``-b``
-        (Kahraman & Singh 1991); ``math.inf`` never meets the back flank. A contact force
-        never pulls (the damping term is clipped at zero). Where k_m is 0 (no pair in contact:
-        a missing or broken tooth) the mesh force is 0; such a mesh with ``None`` here is run
-        with ``math.inf`` and a :class:`ContactLossWarning`.
-    transmission_error : StaticTransmissionError or None
-        Static transmission error excitation.
-    housing : Housing or None
-        Add a housing carrying both supports.
-    """
-
-    support_stiffness: float | tuple[float, float] = 6.56e8
-    support_damping: float | tuple[float, float] = 1.8e3
-    pinion_support: tuple[float, float, float, float] | None = None
-    gear_support: tuple[float, float, float, float] | None = None
-    friction: float = 0.05
-    mesh_damping_ratio: float = 0.07
-    mesh_damping: float | None = None
-    backlash: float | None = None
-    transmission_error: StaticTransmissionError | None = None
-    housing: Housing | None = None
-
-    def __post_init__(self) -> None:
-        k = _pair_of(self.support_stiffness, "support_stiffness")
-        c = _pair_of(self.support_damping, "support_damping")
-        object.__setattr__(self, "support_stiffness", k)
-        object.__setattr__(self, "support_damping", c)
-        for name in ("pinion_support", "gear_support"):
-            v = getattr(self, name)
-            if v is not None:
-                v = tuple(float(x) for x in v)
-                if len(v) != 4:
-                    raise ParameterError(name, v, "(kx, ky, cx, cy) in N/m and N s/m")
-                object.__setattr__(self, name, v)
-        for name, (kx, ky, cx, cy) in self.supports().items():
-            for d, kv in zip("xy", (kx, ky), strict=True):
-                check_range(f"{name}.stiffness_{d}", kv, 0.0, 1e13, unit="N/m")
-            for d, cv in zip("xy", (cx, cy), strict=True):
-                check_range(f"{name}.damping_{d}", cv, 0.0, 1e8, low_inclusive=True, unit="N s/m")
-        check_range("friction", self.friction, 0.0, 0.5, low_inclusive=True, high_inclusive=True)
-        check_range("mesh_damping_ratio", self.mesh_damping_ratio, 0.0, 1.0, low_inclusive=True)
-        if self.mesh_damping is not None:
-            check_range(
-                "mesh_damping", self.mesh_damping, 0.0, 1e8, low_inclusive=True, unit="N s/m"
-            )
-        if self.backlash is not None and not (
-            isinstance(self.backlash, (int, float))
-            and (self.backlash >= 0 or self.backlash == math.inf)
-            and not math.isnan(self.backlash)
-        ):
-            raise ParameterError("backlash", self.backlash, "None, a length >= 0 m, or inf")
-        if self.backlash is not None and math.isfinite(self.backlash) and self.backlash > 1e-2:
-            raise ParameterError("backlash", self.backlash, "a length in [0, 0.01] m, or inf")
-        if self.transmission_error is not None and not isinstance(
-            self.transmission_error, StaticTransmissionError
-        ):
-            raise ParameterError(
-                "transmission_error", self.transmission_error, "a StaticTransmissionError or None"
-            )
-        if self.housing is not None and not isinstance(self.housing, Housing):
-            raise ParameterError("housing", self.housing, "a Housing or None")
-
-    def supports(self) -> dict[str, tuple[float, float, float, float]]:
-        """(kx, ky, cx, cy) of each gear's support."""
-        k, c = self.support_stiffness, self.support_damping
-        base = (k[0], k[1], c[0], c[1])
-        return {
-            "pinion_support": self.pinion_support or base,
-            "gear_support": self.gear_support or base,
-        }
-
-    def replace(self, **changes) -> DynamicParameters:
-        """A copy with some fields changed (validated again)."""
-        return replace(self, **changes)
-
-
-# -- components ------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class RigidBody:
-    """A rigid body: a diagonal mass matrix on its DOFs (masses [kg] or inertias [kg m^2])."""
-
-    dofs: tuple[str, ...]
-    masses: tuple[float, ...]
-
-    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        n = len(self.dofs)
-        return np.diag(np.asarray(self.masses, float)), np.zeros((n, n)), np.zeros((n, n))
-
-
-@dataclass(frozen=True)
-class SpringDamper:
-    """Springs and dampers between DOFs ``a[i]`` and ``b[i]`` (or the ground when ``b`` is None).
-
-    ``stiffness[i]`` [N/m] and ``damping[i]`` [N s/m] act on the relative displacement
-    ``q[a[i]] - q[b[i]]``.
-    """
-
-    a: tuple[str, ...]
-    b: tuple[str, ...] | None
-    stiffness: tuple[float, ...]
-    damping: tuple[float, ...]
-
-    @property
-    def dofs(self) -> tuple[str, ...]:
-        return self.a + (self.b or ())
-
-    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        na = len(self.a)
-        n = len(self.dofs)
-        m, c, k = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-        for i in range(na):
-            k[i, i] += self.stiffness[i]
-            c[i, i] += self.damping[i]
-            if self.b is not None:
-                j = na + i
-                k[j, j] += self.stiffness[i]
-                k[i, j] -= self.stiffness[i]
-                k[j, i] -= self.stiffness[i]
-                c[j, j] += self.damping[i]
-                c[i, j] -= self.damping[i]
-                c[j, i] -= self.damping[i]
-        return m, c, k
-
-
-def assemble(components: Sequence, dofs: Sequence[str]) -> tuple[np.ndarray, ...]:
-    """Assemble the global M, C, K from components that each provide ``dofs`` and ``matrices()``.
-
-    Parameters
-    ----------
-    components : sequence
-        Objects with a ``dofs`` tuple of DOF names and ``matrices() -> (M, C, K)`` on those DOFs.
-    dofs : sequence of str
-        The global DOF order.
-    """
-    index = {d: i for i, d in enumerate(dofs)}
-    n = len(dofs)
-    mg, cg, kg = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-    for comp in components:
-        try:
-            idx = np.array([index[d] for d in comp.dofs])
-        except KeyError as exc:
-            raise ParameterError("component dofs", comp.dofs, f"names among {tuple(dofs)}") from exc
-        m, c, k = comp.matrices()
-        mg[np.ix_(idx, idx)] += m
-        cg[np.ix_(idx, idx)] += c
-        kg[np.ix_(idx, idx)] += k
-    return mg, cg, kg
-
-
-@dataclass(frozen=True, eq=False)
-class GearMesh:
-    """The time-varying mesh between the pinion and the gear, with friction.
-
-    Holds each pinion tooth pair's stiffness over its contact window, taken from a
-    :class:`~gearvib.stiffness.MeshStiffness`, and the geometry of the path of contact.
-
-    Attributes
-    ----------
-    dofs : tuple of str
-        ``(x_p, y_p, theta_p, x_g, y_g, theta_g)``.
-    windows : ndarray (n_occ, m_last + 1)
-        Stiffness [N/m] of tooth pair n (the n-th pair to enter contact over the stiffness period)
-        at local angles 0, delta, ..., m_last delta after its entry.
-    """
-
-    dofs: tuple[str, ...]
-    base_radius_pinion: float
-    base_radius_gear: float
-    mesh_angle: float
-    delta: float
-    exit_angle: float
-    s_start: float
-    s_pitch: float
-    line_length: float
-    windows: np.ndarray
-    damping: float
-    friction: float
-    backlash: float | None
-    teeth: int
-
-    @property
-    def loa_vector(self) -> np.ndarray:
-        """dδ/dq on ``dofs``: (0, 1, R_bp, 0, -1, -R_bg)."""
-        return np.array([0.0, 1.0, self.base_radius_pinion, 0.0, -1.0, -self.base_radius_gear])
-
-    @property
-    def occurrences(self) -> int:
-        return int(self.windows.shape[0])
-
-    @property
-    def period_angle(self) -> float:
-        """Pinion angle over which the mesh repeats [rad]."""
-        return self.occurrences * self.mesh_angle
-
-    def break_angles(self) -> np.ndarray:
-        """Where k_m or the friction direction jumps, as offsets in [0, mesh_angle) [rad]."""
-        pts = [0.0, math.fmod(self.exit_angle, self.mesh_angle)]
-        if self.friction > 0:
-            pitch = (self.s_pitch - self.s_start) / self.base_radius_pinion
-            if 0 < pitch < self.exit_angle:
-                pts.append(math.fmod(pitch, self.mesh_angle))
-        return np.unique(np.array(pts))
-
-    def matrices(self, stiffness: float = 0.0):
-        """M, C, K of the mesh with a constant stiffness [N/m] (for modal analysis), frictionless."""
-        v = self.loa_vector
-        vv = np.outer(v, v)
-        return np.zeros((6, 6)), self.damping * vv, stiffness * vv
-
-
-def _windows_from(ms, pair: GearPair) -> tuple[np.ndarray, float, float, int]:
-    z1 = pair.pinion.teeth
-    rev = int(ms.revolutions)
-    n = ms.angle.size
-    if n % (z1 * rev) != 0:
-        raise ParameterError("mesh", f"{n} angles", f"a multiple of z1 * revolutions = {z1 * rev}")
-    ppm = n // (z1 * rev)
-    delta = pair.mesh_angle / ppm
-    if not np.allclose(ms.angle, np.arange(n) * delta, rtol=0, atol=1e-9 * delta * n):
-        raise ParameterError("mesh.angle", "non-uniform", "the uniform grid of mesh_stiffness()")
-    exit_angle = pair.length_of_action / pair.pinion.base_radius
-    m_last = int(math.floor(exit_angle / delta + 1e-9))
-    if m_last < 1:
-        raise ParameterError(
-            "mesh", f"{ppm} points per mesh", "at least 2 nodes per contact window"
-        )
-    nocc = z1 * rev
-    occ = np.arange(nocc)[:, None]
-    m = np.arange(m_last + 1)[None, :]
-    rows = (occ * ppm + m) % n
-    cols = np.broadcast_to(occ % z1, rows.shape)
-    windows = np.asarray(ms.pair_stiffness, float)[rows, cols]
-    if not np.all(np.isfinite(windows)) or np.any(windows < 0):
-        raise ParameterError("mesh.pair_stiffness", "negative or NaN", "finite values >= 0 N/m")
-    return np.ascontiguousarray(windows), delta, exit_angle, ppm
-
-
 # -- the assembled model ---------------------------------------------------------------------
 
-PAIR_DOFS = ("x_p", "y_p", "theta_p", "x_g", "y_g", "theta_g")
 HOUSING_DOFS = ("x_h", "y_h")
 DOF_UNITS = {
     "x_p": "m",
@@ -585,12 +196,49 @@ class DynamicModel:
         v[self.mesh_index] = self.mesh.loa_vector
         return v
 
+    def mesh_terms(self, angle, side: int = 1) -> tuple[np.ndarray, ...]:
+        """The mesh terms at pinion angles, as the kernels evaluate them.
+
+        Parameters
+        ----------
+        angle : array_like
+            Pinion angles from the start of the stiffness period [rad].
+        side : {1, -1}
+            The right (+1) or left (-1) limit at jumps.
+
+        Returns
+        -------
+        k, A, B_p, B_g, e, e_rate : ndarray
+            k_m [N/m], the friction weights (A, B_p [m], B_g [m]), the static transmission error
+            e [m] and its rate [m/s].
+        """
+        th = np.asarray(angle, float)
+        vals = self.mesh.evaluate(th, side)
+        ste = self.parameters.transmission_error
+        if ste is not None:
+            e, ed = ste.evaluate(th, self.mesh.teeth, self.omega)
+        else:
+            e, ed = np.zeros_like(th), np.zeros_like(th)
+        return vals[:, 0], vals[:, 1], vals[:, 2], vals[:, 3], e, ed
+
+    def mesh_force(self, stiffness, deflection, rate) -> np.ndarray:
+        """The mesh force F_p [N] by the kernels' contact law (:func:`.mesh.contact_force`).
+
+        Parameters
+        ----------
+        stiffness : array_like
+            k_m [N/m].
+        deflection : array_like
+            Mesh deflection less the transmission error [m].
+        rate : array_like
+            Its rate [m/s].
+        """
+        return contact_force(self.mesh, stiffness, deflection, rate)
+
     def sampled_stiffness(self) -> np.ndarray:
         """k_m [N/m] of the model on the table's nodes over one stiffness period (right limits)."""
-        from .integrate import mesh_terms
-
         n = int(round(self.mesh.period_angle / self.mesh.delta))
-        return mesh_terms(self, np.arange(n) * self.mesh.delta, side=1)[0]
+        return self.mesh_terms(np.arange(n) * self.mesh.delta, side=1)[0]
 
     @property
     def mean_mesh_stiffness(self) -> float:
@@ -598,19 +246,28 @@ class DynamicModel:
         return float(np.mean(self.sampled_stiffness()))
 
     def linear_matrices(self, stiffness: float | None = None) -> tuple[np.ndarray, ...]:
-        """M, C, K of the frictionless model with a constant mesh stiffness (default: the mean)."""
+        """M, C, K of the frictionless model with a constant mesh stiffness.
+
+        Parameters
+        ----------
+        stiffness : float, optional
+            Mesh stiffness [N/m] (default: the mean over the stiffness period).
+        """
         k = self.mean_mesh_stiffness if stiffness is None else float(stiffness)
         v = self.loa_vector
         vv = np.outer(v, v)
         return self.mass, self.damping + self.mesh.damping * vv, self.stiffness + k * vv
 
     def eigenfrequencies(self, stiffness: float | None = None) -> np.ndarray:
-        """Undamped natural frequencies [Hz] with a constant mesh stiffness (default the mean).
+        """Undamped natural frequencies [Hz] with a constant mesh stiffness.
 
         The rigid-body rotation (0 Hz) is left out.
-        """
-        from scipy.linalg import eigh
 
+        Parameters
+        ----------
+        stiffness : float, optional
+            Mesh stiffness [N/m] (default: the mean over the stiffness period).
+        """
         m, _, k = self.linear_matrices(stiffness)
         w2 = eigh(k, m, eigvals_only=True)
         scale = max(float(np.max(np.abs(w2))), 1.0)
@@ -632,14 +289,17 @@ class DynamicModel:
         return float(np.min(-lam.real)) if lam.size else math.inf
 
     def static_deflection(self, angle: float = 0.0) -> np.ndarray:
-        """Static displacements q [SI] under the load at pinion angle ``angle`` [rad].
+        """Static displacements q [SI] under the load.
 
         Solves ``K0 q + k_m(theta) v (v.q - e) - f k_m (v.q - e) w = F + lambda e_drive`` with the
         rigid-body coordinate fixed at zero (friction included, damping irrelevant).
-        """
-        from .integrate import mesh_terms
 
-        k, a, bp, bg, e, _ = mesh_terms(self, np.array([angle]), side=1)
+        Parameters
+        ----------
+        angle : float
+            Pinion angle [rad] from the start of the stiffness period.
+        """
+        k, a, bp, bg, e, _ = self.mesh_terms(np.array([angle]), side=1)
         if not k[0] > 0:
             raise ParameterError(
                 "angle",
@@ -663,7 +323,15 @@ class DynamicModel:
         return sol[:n]
 
     def mesh_force_vector(self, a: float, bp: float, bg: float) -> np.ndarray:
-        """Generalised force per unit mesh force, ``-v + f w`` [-, m], on all DOFs."""
+        """Generalised force per unit mesh force, ``-v + f w`` [-, m], on all DOFs.
+
+        Parameters
+        ----------
+        a : float
+            Friction weight A (the load-weighted sign of the sliding).
+        bp, bg : float
+            Friction moment arms B_p, B_g [m].
+        """
         g = -self.loa_vector
         f = self.mesh.friction
         ixp, _, itp, ixg, _, itg = self.mesh_index
@@ -748,28 +416,14 @@ def build_model(
             stacklevel=2,
         )
         params = replace(params, backlash=math.inf)
-    windows, delta, exit_angle, _ = _windows_from(mesh, pair)
     k_mean = float(np.mean(mesh.stiffness))
     if params.mesh_damping is not None:
         c_m = float(params.mesh_damping)
     else:
         m_e = ip * ig / (rbp**2 * ig + rbg**2 * ip)
         c_m = 2.0 * params.mesh_damping_ratio * math.sqrt(k_mean * m_e)
-    gmesh = GearMesh(
-        dofs=PAIR_DOFS,
-        base_radius_pinion=rbp,
-        base_radius_gear=rbg,
-        mesh_angle=pair.mesh_angle,
-        delta=delta,
-        exit_angle=exit_angle,
-        s_start=pair.s_start,
-        s_pitch=pair.s_pitch,
-        line_length=pair.line_of_action_length,
-        windows=windows,
-        damping=c_m,
-        friction=float(params.friction),
-        backlash=params.backlash,
-        teeth=p.teeth,
+    gmesh = gear_mesh(
+        pair, mesh, damping=c_m, friction=float(params.friction), backlash=params.backlash
     )
     sup = params.supports()
     ground = None if params.housing is None else HOUSING_DOFS

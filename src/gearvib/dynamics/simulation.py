@@ -1,135 +1,193 @@
-"""``simulate``: a gear pair at a given speed and load -> :class:`~gearvib.response.Response`.
+"""``simulate``: a gear pair at a given speed and load -> :class:`~gearvib.dynamics.Response`.
 
-The orchestrator: mesh stiffness (faults included) -> assembled model -> step grid -> steady
-state -> compiled integration resampled to ``fs`` -> derived signals.
-
-Steady state. The transient is not simulated needlessly. For the linear model the periodic
-steady state over one mesh period is solved directly (shooting with the monodromy matrix,
-``x0 = Phi x0 + x_p``, the rigid-body coordinate pinned), on the last mesh period of the stiffness
-period whose tooth pairs are all identical to the median pair (a healthy stretch); the model is
-then integrated to the start of the next stiffness period, where the recording starts at pinion
-angle 0. For a healthy pair this is the exact steady state and nothing is pre-integrated. When a
-fault's response might not have died out over one stiffness period, or with backlash (nonlinear),
-whole stiffness periods are added until the slowest mode of the mean system has decayed by
-``settle_tolerance``. The time pre-integrated is reported as ``Response.settling_time``, and the
-change of the state over the first recorded stiffness period as ``Response.periodicity_error``.
+The orchestrator: mesh stiffness (faults included) -> assembled model (:mod:`.model`) -> step
+grid (:mod:`.integrate`) -> start and settling (:mod:`.steady`) -> compiled integration recorded
+at ``fs`` (:mod:`.recording`) -> derived signals and metadata. Both entry points,
+:func:`simulate` (a gear pair) and :func:`simulate_model` (an assembled model), check the run's
+options once, in :func:`check_run_options`, before any work.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
-import inspect
+import json
 import math
-import os
-import threading
 import time
 import warnings
-from collections.abc import Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
+from collections.abc import Sequence
 
 import numpy as np
 
 from ..errors import FittedRangeWarning, GearvibError, ParameterError, check_integer, check_range
+from ..examples import reference_pair
 from ..geometry import GearPair
+from ..stiffness import MeshStiffness, mesh_stiffness
+from . import recording
 from .integrate import (
     DEFAULT_STEP_FACTOR,
     IntegrationError,
-    _decimate,
+    check_step_factor,
     kernel_args,
     make_schedule,
-    mesh_period_classes,
-    mesh_terms,
+    maps_for,
     run_kernel,
     step_maps,
 )
-from .model import DynamicModel, DynamicParameters, build_model
+from .model import DynamicModel, build_model
+from .parameters import DynamicParameters
+from ..response import Response
+from .steady import START_CHOICES, plan_start
 
-__all__ = ["simulate", "simulate_batch", "simulate_model", "steady_state", "DEFAULT_FS"]
+__all__ = [
+    "simulate",
+    "simulate_model",
+    "check_run_options",
+    "RunOptions",
+    "warmup",
+    "DEFAULT_FS",
+    "faults_json",
+]
 
-#: Default output sampling rate [Hz] (the reference study's acquisition rate).
+#: Default output sampling rate [Hz] (the study's acquisition rate).
 DEFAULT_FS = 51_200.0
 
 _PARAM_FIELDS = {f.name for f in dataclasses.fields(DynamicParameters)}
 
 
-def _clean_period(model: DynamicModel, last: int | None = None) -> tuple[int, float]:
-    """The last mesh period (at most ``last``) whose pairs all match the median pair; and the
-    largest deviation."""
-    mesh = model.mesh
-    w = mesh.windows
-    med = np.median(w, axis=0)
-    dev = np.abs(w - med).max(axis=1) / max(float(np.abs(med).max()), 1.0)
-    nocc = w.shape[0]
-    dmax = int(mesh.exit_angle / mesh.mesh_angle) + 1
-    involved = np.array(
-        [
-            max(
-                dev[(mc - d) % nocc]
-                for d in range(dmax + 1)
-                if d * mesh.mesh_angle < mesh.exit_angle
-            )
-            for mc in range(nocc)
-        ]
-    )
-    clean = np.nonzero(involved <= 1e-12)[0]
-    if clean.size == nocc:
-        return 0, float(dev.max())
-    if last is not None and np.any(clean <= last):
-        clean = clean[clean <= last]
-    if clean.size:
-        return int(clean[-1]), float(dev.max())
-    return int(np.argmin(involved)), float(dev.max())
+@dataclasses.dataclass(frozen=True, eq=False)
+class RunOptions:
+    """The checked options of a run (:func:`check_run_options`).
 
-
-def steady_state(model: DynamicModel, schedule, mc: int) -> np.ndarray:
-    """Periodic state [q, q'] at the start of mesh period ``mc`` of the linear model.
-
-    Solves ``(I - Phi) x0 = x_p`` over that one mesh period (as if every mesh period were like
-    it), with the rigid-body coordinate and its rate pinned at zero.
+    Parameters
+    ----------
+    duration : float
+        Recorded duration [s].
+    fs : float
+        Output sampling rate [Hz].
+    n_out : int
+        Samples recorded.
+    step : float or None
+        Largest integration step [s] (None: from ``step_factor``).
+    step_factor : float
+        omega_max * h when ``step`` is not given.
+    start : str or ndarray
+        ``"periodic"``, ``"static"`` or a state [q, q'].
+    settle : float or None
+        Time to integrate before recording [s].
+    settle_tolerance : float
+        Decay of the slowest mode required before recording.
+    antialias : bool
+        Anti-aliased recording (else point samples).
+    oversample : int
+        Oversampling of the anti-aliased recording.
     """
-    n = model.n
-    hom = kernel_args(model, forcing=False, linear=True)
-    frc = kernel_args(model, forcing=True, linear=True)
-    phi = np.empty((2 * n, 2 * n))
-    for j in range(2 * n):
-        x = np.zeros(2 * n)
-        x[j] = 1e-6  # linear: any size below the runaway guard (|q| < 1)
-        run_kernel(model, schedule, x, mc, 1, args=hom)
-        phi[:, j] = x / 1e-6
-    xp = np.zeros(2 * n)
-    run_kernel(model, schedule, xp, mc, 1, args=frc)
-    a = np.eye(2 * n) - phi
-    b = xp
-    if model.rigid_mode is not None:
-        r = model.rigid_mode @ model.mass
-        cons = np.zeros((2, 2 * n))
-        cons[0, :n] = r
-        cons[1, n:] = r
-        scale = np.abs(a).max()
-        a = np.vstack([a, cons * scale / np.abs(r).max()])
-        b = np.concatenate([b, [0.0, 0.0]])
-    x0, *_ = np.linalg.lstsq(a, b, rcond=None)
-    return x0
+
+    duration: float
+    fs: float
+    n_out: int
+    step: float | None
+    step_factor: float
+    start: str | np.ndarray
+    settle: float | None
+    settle_tolerance: float
+    antialias: bool
+    oversample: int
+
+    @property
+    def factor(self) -> int:
+        """Rate of the integrator's points in multiples of fs (1: point samples)."""
+        return self.oversample if self.antialias else 1
 
 
-def _mesh_for(pair, faults, points_per_mesh, revolutions):
-    from ..stiffness import mesh_stiffness
+def check_run_options(
+    *,
+    shaft_hz: float,
+    teeth: int,
+    duration: float,
+    fs: float,
+    step: float | None = None,
+    step_factor: float = DEFAULT_STEP_FACTOR,
+    start: str | np.ndarray = "periodic",
+    settle: float | None = None,
+    settle_tolerance: float = 1e-6,
+    antialias: bool | None = None,
+    oversample: int = recording.OVERSAMPLE,
+) -> RunOptions:
+    """Check the options of a run against the pinion's speed, before any work.
 
-    kwargs = {"points_per_mesh": points_per_mesh}
+    The recording must resolve the mesh frequency: above twice it (Nyquist) with point samples,
+    and within the anti-aliased recording's flat band (0.45 fs) otherwise.
+
+    Parameters
+    ----------
+    shaft_hz : float
+        Pinion speed [Hz].
+    teeth : int
+        Pinion teeth z1 (the mesh frequency is ``teeth * shaft_hz``).
+    duration, fs, step, step_factor, start, settle, settle_tolerance, antialias, oversample
+        As in :func:`simulate`.
+
+    Returns
+    -------
+    RunOptions
+    """
+    mesh_hz = shaft_hz * teeth
+    explicit = not isinstance(start, str)
+    if not explicit and start not in START_CHOICES:
+        raise ParameterError("start", start, "'periodic', 'static' or a state array")
+    if settle is not None:
+        settle = check_range("settle", settle, 0.0, 1e5, low_inclusive=True, unit="s")
+    if antialias is None:
+        antialias = not (explicit and settle is None)
+    elif not isinstance(antialias, (bool, np.bool_)):
+        raise ParameterError("antialias", antialias, "True, False or None")
+    if isinstance(oversample, bool) or oversample not in recording.OVERSAMPLE_CHOICES:
+        raise ParameterError(
+            "oversample",
+            oversample,
+            f"one of {', '.join(map(str, recording.OVERSAMPLE_CHOICES))}",
+        )
+    if antialias:
+        low = mesh_hz / recording.FINAL_PASS
+        fs = check_range("fs", fs, low, 1e7, low_inclusive=True, high_inclusive=True, unit="Hz")
+    else:
+        fs = check_range("fs", fs, 2.0 * mesh_hz, 1e7, high_inclusive=True, unit="Hz")
+    duration = check_range("duration", duration, 0.0, 1e5, unit="s")
+    t_rev = 1.0 / shaft_hz
+    if duration < t_rev * (1 - 1e-9):
+        raise ParameterError(
+            "duration",
+            duration,
+            f"at least one pinion revolution, {t_rev:.6g} s at {60.0 * shaft_hz:g} rpm",
+        )
+    n_out = int(round(duration * fs))
+    if n_out < 2:
+        raise ParameterError("fs", fs, f"at least 2 samples over the duration {duration:g} s")
+    settle_tolerance = check_range("settle_tolerance", settle_tolerance, 0.0, 1.0)
+    if step is None:
+        step_factor = check_step_factor(step_factor)
+    return RunOptions(
+        duration=duration,
+        fs=fs,
+        n_out=n_out,
+        step=step,
+        step_factor=step_factor,
+        start=start,
+        settle=settle,
+        settle_tolerance=settle_tolerance,
+        antialias=bool(antialias),
+        oversample=int(oversample),
+    )
+
+
+def _mesh_for(pair: GearPair, faults, points_per_mesh, revolutions) -> MeshStiffness:
     if revolutions is None:
         on_gear = any(getattr(f, "gear", "pinion") == "gear" for f in faults)
         revolutions = pair.hunting_revolutions if on_gear else 1
-    kwargs["revolutions"] = check_integer("revolutions", revolutions, 1, 100000)
-    if faults:
-        if "faults" not in inspect.signature(mesh_stiffness).parameters:
-            raise GearvibError(
-                "faults need gearvib.mesh_stiffness(..., faults=[...]), which this version does "
-                "not provide yet; pass mesh= a MeshStiffness with the fault instead"
-            )
-        kwargs["faults"] = list(faults)
-    return mesh_stiffness(pair, **kwargs)
+    revolutions = check_integer("revolutions", revolutions, 1, 100000)
+    return mesh_stiffness(
+        pair, points_per_mesh=points_per_mesh, revolutions=revolutions, faults=list(faults)
+    )
 
 
 def simulate(
@@ -141,7 +199,7 @@ def simulate(
     duration: float = 1.0,
     fs: float = DEFAULT_FS,
     parameters: DynamicParameters | None = None,
-    mesh=None,
+    mesh: MeshStiffness | None = None,
     points_per_mesh: int = 64,
     revolutions: int | None = None,
     step: float | None = None,
@@ -150,9 +208,9 @@ def simulate(
     settle: float | None = None,
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
-    oversample: int = 4,
+    oversample: int = recording.OVERSAMPLE,
     **overrides,
-):
+) -> Response:
     """Simulate the vibration of a gear pair at constant speed and load.
 
     Parameters
@@ -160,7 +218,7 @@ def simulate(
     pair : GearPair, optional
         The gear pair (default :func:`gearvib.examples.reference_pair`); the pinion drives.
     speed_rpm : float
-        Pinion speed [rpm], in (0, 1e5] (default 1800, the reference study's 30 Hz).
+        Pinion speed [rpm], in (0, 1e5] (default 1800, the study's 30 Hz).
     torque : float
         Pinion torque T_p [N m], in [0, 1e5] (default 20); the load torque is T_p R_bg / R_bp.
     faults : sequence of ToothFault
@@ -226,13 +284,11 @@ def simulate(
 
     References
     ----------
-    The reference study, section 1; Kahraman & Singh (1991),
-    https://doi.org/10.1016/0022-460X(91)90527-Q.
+    *Modeling and Fault Analysis of Spur Gear Dynamics*, section 1 (the study gearvib
+    implements); Kahraman & Singh (1991), https://doi.org/10.1016/0022-460X(91)90527-Q.
     """
     t_wall = time.perf_counter()
     if pair is None:
-        from ..examples import reference_pair
-
         pair = reference_pair() if mesh is None else mesh.pair
     if not isinstance(pair, GearPair):
         raise ParameterError("pair", type(pair).__name__, "a gearvib.GearPair")
@@ -248,29 +304,9 @@ def simulate(
     if overrides:
         params = dataclasses.replace(params, **overrides)
     speed_rpm = check_range("speed_rpm", speed_rpm, 0.0, 1e5, high_inclusive=True, unit="rpm")
-    mesh_hz = speed_rpm / 60.0 * pair.pinion.teeth if isinstance(pair, GearPair) else 0.0
-    fs = _check_fs(fs, mesh_hz, antialias, start)
-    t_rev = 60.0 / speed_rpm
-    duration = check_range("duration", duration, 0.0, 1e5, unit="s")
-    if duration < t_rev * (1 - 1e-9):
-        raise ParameterError(
-            "duration",
-            duration,
-            f"at least one pinion revolution, {t_rev:.6g} s at {speed_rpm:g} rpm",
-        )
-    settle_tolerance = check_range("settle_tolerance", settle_tolerance, 0.0, 1.0)
-    if settle is not None:
-        settle = check_range("settle", settle, 0.0, 1e5, low_inclusive=True, unit="s")
-    faults = tuple(faults or ())
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FittedRangeWarning)
-        if mesh is None:
-            mesh = _mesh_for(pair, faults, points_per_mesh, revolutions)
-        elif not hasattr(mesh, "pair_stiffness"):
-            raise ParameterError("mesh", type(mesh).__name__, "a gearvib.MeshStiffness")
-    model = build_model(pair, mesh, speed_rpm=speed_rpm, torque=torque, parameters=params)
-    return simulate_model(
-        model,
+    options = check_run_options(
+        shaft_hz=speed_rpm / 60.0,
+        teeth=pair.pinion.teeth,
         duration=duration,
         fs=fs,
         step=step,
@@ -280,20 +316,15 @@ def simulate(
         settle_tolerance=settle_tolerance,
         antialias=antialias,
         oversample=oversample,
-        _t_wall=t_wall,
     )
-
-
-def _check_fs(fs, mesh_hz: float, antialias, start) -> float:
-    """The recording must resolve the mesh frequency: above twice it (Nyquist) with point
-    samples, and within the anti-aliased recording's flat band (0.45 fs) otherwise (the
-    default with a named start; an explicit start state records point samples)."""
-    if antialias is None:
-        antialias = isinstance(start, str)
-    if not antialias:
-        return check_range("fs", fs, 2.0 * mesh_hz, 1e7, high_inclusive=True, unit="Hz")
-    low = mesh_hz / FINAL_PASS
-    return check_range("fs", fs, low, 1e7, low_inclusive=True, high_inclusive=True, unit="Hz")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FittedRangeWarning)
+        if mesh is None:
+            mesh = _mesh_for(pair, tuple(faults or ()), points_per_mesh, revolutions)
+        elif not isinstance(mesh, MeshStiffness):
+            raise ParameterError("mesh", type(mesh).__name__, "a gearvib.MeshStiffness")
+    model = build_model(pair, mesh, speed_rpm=speed_rpm, torque=torque, parameters=params)
+    return _simulate(model, options, t_wall)
 
 
 def simulate_model(
@@ -307,44 +338,191 @@ def simulate_model(
     settle: float | None = None,
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
-    oversample: int = 4,
-    _t_wall: float | None = None,
-):
+    oversample: int = recording.OVERSAMPLE,
+) -> Response:
     """Integrate an already assembled :class:`DynamicModel` (a custom one, with added DOFs).
 
-    The keywords are those of :func:`simulate`; the faults recorded are those of the model's
-    mesh stiffness.
+    The faults recorded are those of the model's mesh stiffness.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The assembled model (:func:`~gearvib.dynamics.build_model`, or a custom one).
+    duration, fs, step, step_factor, start, settle, settle_tolerance, antialias, oversample
+        As in :func:`simulate`.
+
+    Returns
+    -------
+    Response
     """
-    t_wall = time.perf_counter() if _t_wall is None else _t_wall
+    t_wall = time.perf_counter()
     if not isinstance(model, DynamicModel):
         raise ParameterError("model", type(model).__name__, "a gearvib.dynamics.DynamicModel")
-    fs = _check_fs(fs, model.omega / (2 * math.pi) * model.pair.pinion.teeth, antialias, start)
-    duration = check_range("duration", duration, 0.0, 1e5, unit="s")
-    t_rev = 2 * math.pi / model.omega
-    if duration < t_rev * (1 - 1e-9):
-        raise ParameterError("duration", duration, f"at least one pinion revolution, {t_rev:.6g} s")
-    if settle is not None:
-        settle = check_range("settle", settle, 0.0, 1e5, low_inclusive=True, unit="s")
-    sched = make_schedule(model, step=step, step_factor=step_factor)
-    return _run(
-        model,
-        sched,
+    options = check_run_options(
+        shaft_hz=model.omega / (2 * math.pi),
+        teeth=model.pair.pinion.teeth,
         duration=duration,
         fs=fs,
+        step=step,
+        step_factor=step_factor,
         start=start,
         settle=settle,
-        settle_tolerance=check_range("settle_tolerance", settle_tolerance, 0.0, 1.0),
-        t_wall=t_wall,
+        settle_tolerance=settle_tolerance,
         antialias=antialias,
         oversample=oversample,
-        faults=tuple(getattr(model.mesh_stiffness, "faults", ()) or ()),
+    )
+    return _simulate(model, options, t_wall)
+
+
+def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float) -> Response:
+    """Run a checked simulation: plan, integrate, record, derive the signals."""
+    sched = make_schedule(model, step=opt.step, step_factor=opt.step_factor)
+    n = model.n
+    mesh = model.mesh
+    nocc = mesh.occurrences
+    t_mesh = mesh.mesh_angle / model.omega
+    fs, n_out, factor = opt.fs, opt.n_out, opt.factor
+    # mesh periods integrated before the recording starts, for the filter's left half
+    margin = 0
+    if opt.antialias:
+        half = recording.filter_half_length(factor)
+        margin = math.ceil((half + 2.0) / (factor * fs) / t_mesh + 1e-9)
+    plan = plan_start(
+        model,
+        sched,
+        start=opt.start,
+        settle=opt.settle,
+        settle_tolerance=opt.settle_tolerance,
+        margin=margin,
+    )
+    args = kernel_args(model)
+    x = plan.x
+    n_rec = math.ceil((n_out / fs + 2 * margin * t_mesh) / t_mesh) + 2
+    maps = maps_for(model, sched, args, plan.mc_start - plan.mc0 + n_rec)
+    if plan.mc_start > plan.mc0:
+        run_kernel(model, sched, x, plan.mc0, plan.mc_start - plan.mc0, args=args, maps=maps)
+    t_out0 = plan.mc_rec * t_mesh
+    marks = (plan.mc_rec, plan.mc_rec + nocc)
+    out, states = recording.record(
+        model, sched, x, args, plan.mc_start, t_out0, n_out, fs, factor, marks, maps=maps
+    )
+    if not np.all(np.isfinite(out)):
+        raise GearvibError("the integration produced non-finite output")
+    q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
+    periodicity = _periodicity_error(q, qd, states.get(plan.mc_rec), states.get(plan.mc_rec + nocc))
+    time_ = np.arange(n_out) * (1.0 / fs)
+    signals = _mesh_signals(model, time_, q, qd, qdd, t_out0, opt.antialias)
+    meta = _metadata(model, sched, opt, plan, maps, periodicity)
+    meta["wall_time"] = time.perf_counter() - t_wall
+    return Response(
+        time=time_,
+        dofs=model.dofs,
+        displacement=q,
+        velocity=qd,
+        acceleration=qdd,
+        fs=fs,
+        metadata=meta,
+        model=model,
+        **signals,
     )
 
 
-def _faults_json(faults) -> str:
-    """The faults as JSON: a list of ``{"type": ..., field: value}`` (SI units), for databases."""
-    import json
+def _periodicity_error(q, qd, x_start, x_period) -> float:
+    """Largest change of a state over the first recorded stiffness period, each against its
+    own range floored at 1e-6 of the largest of its kind (so that a DOF that hardly moves, x
+    without friction, does not blow the ratio up); NaN when the recording is shorter."""
+    if x_period is None or x_start is None:
+        return math.nan
+    # a range estimate: every 8th sample is enough and costs an eighth
+    sq, sv = np.ptp(q[::8], axis=0), np.ptp(qd[::8], axis=0)
+    sq = np.maximum(sq, 1e-6 * sq.max() if sq.max() > 0 else 1.0)
+    sv = np.maximum(sv, 1e-6 * sv.max() if sv.max() > 0 else 1.0)
+    scale = np.concatenate([sq, sv])
+    return float(np.max(np.abs(x_period - x_start) / scale))
 
+
+def _mesh_signals(model: DynamicModel, time_, q, qd, qdd, t_out0, antialias) -> dict:
+    """The mesh signals of the recorded motion: force, DTE, deflection, stiffness, contact."""
+    mesh = model.mesh
+    k, _, _, _, e, ed = model.mesh_terms(model.omega * time_, side=1)
+    v = model.loa_vector
+    y = q @ v
+    yd = qd @ v
+    d = y - e
+    _check_deflection(model, time_, d, t_out0)
+    engaged = k > 0
+    if antialias:
+        # F_p from the gear's y equation (linear, constant coefficients, free of friction), so
+        # that it is filtered like the motion; k_m (d) at points would alias its jumps
+        iyg = model.dofs.index("y_g")
+        fp = (
+            qdd @ model.mass[iyg]
+            + qd @ model.damping[iyg]
+            + q @ model.stiffness[iyg]
+            - model.force[iyg]
+        )
+    else:
+        fp = model.mesh_force(k, d, yd - ed)
+    if mesh.backlash is None:
+        loss = fp < 0
+    else:
+        loss = ~(engaged & (d > 0) & (fp > 0))
+    ip = model.dofs.index("theta_p")
+    ig = model.dofs.index("theta_g")
+    return {
+        "mesh_force": fp,
+        "dte": mesh.base_radius_pinion * q[:, ip] - mesh.base_radius_gear * q[:, ig],
+        "mesh_deflection": y,
+        "mesh_stiffness": k,
+        "contact_loss": loss,
+    }
+
+
+def _metadata(model: DynamicModel, sched, opt: RunOptions, plan, maps, periodicity) -> dict:
+    """What the run was: speed, load, faults, step, recording, kernel, settling."""
+    omega = model.omega
+    mesh = model.mesh
+    faults = tuple(getattr(model.mesh_stiffness, "faults", ()) or ())
+    factor = opt.factor
+    if opt.antialias:
+        stages = len(recording.halfband_stages(factor))
+        antialias = f"{factor}x triangle averages + {stages} half-band FIR stages + equaliser"
+    else:
+        antialias = "none (point samples)"
+    if maps is None:
+        kernel = "direct"
+    else:
+        kernel = f"step maps ({maps.classes} distinct mesh period{'s' if maps.classes > 1 else ''})"
+    return {
+        "speed_rpm": omega * 60 / (2 * math.pi),
+        "torque": model.torque,
+        "load_torque": model.load_torque,
+        "pinion_teeth": model.pair.pinion.teeth,
+        "gear_teeth": model.pair.gear.teeth,
+        "shaft_frequency": omega / (2 * math.pi),
+        "mesh_frequency": omega / (2 * math.pi) * model.pair.pinion.teeth,
+        "faults": "; ".join(f.label() if hasattr(f, "label") else repr(f) for f in faults),
+        "faults_json": faults_json(faults),
+        "mesh_damping": mesh.damping,
+        "friction": mesh.friction,
+        "backlash": "none" if mesh.backlash is None else float(mesh.backlash),
+        "mean_mesh_stiffness": model.mean_mesh_stiffness,
+        "highest_frequency": sched.omega_max / (2 * math.pi),
+        "step_max": sched.max_step,
+        "step_min": sched.min_step,
+        "steps_per_mesh": sched.steps_per_mesh,
+        "omega_h": sched.omega_max * sched.max_step,
+        "start": opt.start if isinstance(opt.start, str) else "given",
+        "antialias": antialias,
+        "kernel": kernel,
+        "settling_time": plan.settling_time,
+        "periodicity_error": periodicity,
+        "stiffness_period": mesh.occurrences * mesh.mesh_angle / omega,
+    }
+
+
+def faults_json(faults) -> str:
+    """The faults as JSON: a list of ``{"type": ..., field: value}`` (SI units), for databases."""
     out = []
     for f in faults:
         if dataclasses.is_dataclass(f):
@@ -364,11 +542,13 @@ def _faults_json(faults) -> str:
 
 #: Largest mesh deflection, beyond the backlash, the model accepts, as a fraction of the base
 #: pitch. Elastic deflections are micrometres; past this the next pair would touch outside its
-#: nominal contact window (premature contact), which a fixed-window model cannot represent.
+#: nominal contact interval (premature contact), which a model with fixed contact intervals
+#: cannot represent.
 DEFLECTION_LIMIT = 0.05
 
 
 def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
+    """Fail when the mesh deflection leaves what fixed contact intervals represent."""
     mesh = model.mesh
     b = mesh.backlash
     b = 0.0 if b is None or not math.isfinite(b) else float(b)
@@ -386,7 +566,7 @@ def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
         raise IntegrationError(
             f"{where}: the pinion ran ahead of the gear, through a gap in the contact (a missing "
             "or broken tooth under load), so far that the next tooth pair would touch before its "
-            "contact window opens, which this model does not represent; lower the torque (the "
+            "contact interval opens, which this model does not represent; lower the torque (the "
             "reference pair with a missing tooth runs to about 5 N m with backlash=50e-6)"
         )
     raise IntegrationError(
@@ -396,539 +576,33 @@ def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
     )
 
 
-#: Default oversampling of the anti-aliased recording: triangle averages of point samples at
-#: 4 fs; half-band stages then filter and halve the rate down to fs, and an equaliser at fs
-#: takes out the triangle's droop.
-OVERSAMPLE = 4
-#: Oversampling factors accepted (``simulate(oversample=...)``): powers of two.
-OVERSAMPLE_CHOICES = (4, 8, 16, 32)
-#: Stop-band attenuation of every stage [dB].
-STOPBAND_DB = 100.0
-#: The band every stage keeps clean, and the final stage's pass band and stop band [x fs].
-PASS_EDGE, FINAL_PASS, FINAL_STOP = 0.55, 0.45, 0.55
-
-
-@functools.cache
-def _halfbands(oversample: int = OVERSAMPLE) -> tuple[np.ndarray, ...]:
-    """The half-band FIR stages taking ``oversample fs`` down to fs, highest rate first.
-
-    Each is a Kaiser-window half-band (odd length 4k + 3, unit gain at 0 Hz, exactly zero at
-    even offsets from the centre) with :data:`STOPBAND_DB` of attenuation. The last stage, at
-    2 fs, passes 0 .. 0.45 fs and stops 0.55 fs .. fs, as a measurement system's decimation
-    filter; a stage at R fs (R >= 4) stops (R / 2 - 0.55) fs .. R / 2 fs, all that would fold
-    onto 0 .. 0.55 fs when it halves the rate.
-    """
-    from scipy.signal import firwin, freqz, kaiser_beta, kaiserord
-
-    beta = kaiser_beta(STOPBAND_DB)
-    taps = []
-    rate = oversample
-    while rate >= 2:
-        if rate == 2:
-            width = FINAL_STOP - FINAL_PASS
-        else:
-            width = (rate / 2 - 2 * PASS_EDGE) / (rate / 2)
-        length, _ = kaiserord(STOPBAND_DB, width)
-        length += (3 - length % 4) % 4  # 4k + 3: the centre tap at an odd index
-        while True:  # Kaiser's length formula runs short for the wide transitions
-            h = firwin(length, 0.5, window=("kaiser", beta))
-            c = (length - 1) // 2
-            centre = h[c]
-            h[c % 2 :: 2] = 0.0  # the sinc's zeros, where firwin leaves rounding
-            h[c] = centre
-            h /= h.sum()
-            f, resp = freqz(h, worN=4096, fs=rate)
-            stop = (FINAL_STOP if rate == 2 else rate / 2 - PASS_EDGE) - 1e-9
-            if 20 * np.log10(np.abs(resp[f >= stop]).max()) <= -STOPBAND_DB + 0.5:
-                break
-            length += 4
-        taps.append(h)
-        rate //= 2
-    return tuple(taps)
-
-
-#: Largest deviation from a flat gain over 0 .. 0.45 fs that the equaliser leaves.
-FLATNESS = 1e-4
-
-
-def recording_response(oversample: int, f, *, equalised: bool = True) -> np.ndarray:
-    """Gain of the anti-aliased recording at frequencies ``f`` [x fs]: the triangle average
-    (sinc^2), the half-band stages and (``equalised``) the equaliser at fs."""
-    f = np.asarray(f, float)
-    gain = np.sinc(f / oversample) ** 2
-    for i, h in enumerate(_halfbands(oversample)):
-        rate = oversample / 2**i
-        k = np.arange(h.size) - (h.size - 1) // 2
-        gain = gain * np.real(np.exp(-2j * np.pi * np.outer(f / rate, k)) @ h)
-    if equalised:
-        eq = _equaliser(oversample)
-        k = np.arange(eq.size) - (eq.size - 1) // 2
-        gain = gain * np.real(np.exp(-2j * np.pi * np.outer(f, k)) @ eq)
-    return gain
-
-
-@functools.cache
-def _equaliser(oversample: int = OVERSAMPLE) -> np.ndarray:
-    """A symmetric FIR at fs that inverts the triangle's droop and the stages' ripple over
-    0 .. 0.45 fs (to :data:`FLATNESS`), by least squares on the cosine series; the shortest that
-    does, of 3 .. 41 taps."""
-    f = np.linspace(0.0, FINAL_PASS, 400)
-    target = 1.0 / recording_response(oversample, f, equalised=False)
-    # the transition band only bounded: towards the pass band's edge value, lightly weighted
-    ft = np.linspace(FINAL_PASS, 0.5, 40)
-    w = np.concatenate([np.ones(f.size), np.full(ft.size, 1e-2)])
-    grid = np.concatenate([f, ft])
-    goal = np.concatenate([target, np.full(ft.size, target[-1])])
-    for half in range(1, 21):
-        basis = np.cos(2 * np.pi * np.outer(grid, np.arange(half + 1)))
-        basis[:, 1:] *= 2.0
-        coef, *_ = np.linalg.lstsq(basis * w[:, None], goal * w, rcond=None)
-        got = basis[: f.size] @ coef
-        if np.max(np.abs(got / target - 1.0)) < 0.5 * FLATNESS:
-            break
-    return np.concatenate([coef[:0:-1], coef])
-
-
-def _filter_half(oversample: int = OVERSAMPLE) -> int:
-    """Half-length of the whole anti-aliasing filter, in intervals at ``oversample fs``
-    (beside the triangle's own half-width of one interval)."""
-    stages = sum((h.size - 1) // 2 * 2**i for i, h in enumerate(_halfbands(oversample)))
-    return stages + (_equaliser(oversample).size - 1) // 2 * oversample
-
-
-def _record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None):
-    """Integrate from mesh count ``mc_start`` and return the anti-aliased q, q', q'' at
-    ``t_out0 + k / fs`` (k < n_out). ``marks`` are mesh counts where the state is kept.
-
-    Point samples of q and q' at ``factor fs`` give triangle-weighted averages (the interval
-    average taken twice: exact for q'' and q', fourth-order for q), which half-band stages
-    filter and decimate to fs and an equaliser flattens (:func:`~.integrate._decimate`).
-    """
-    n = model.n
-    t_mesh = model.mesh.mesh_angle / model.omega
-    point = factor == 1  # plain point samples, no filter
-    dth = 1.0 / (factor * fs)
-    if not point:
-        stages = _halfbands(factor)
-        eq = _equaliser(factor)
-    half = 0 if point else _filter_half(factor)
-    tp0 = t_out0 if point else t_out0 - (half + 1) * dth  # point j at tp0 + j dth
-    n_pts = n_out if point else (n_out - 1) * factor + 2 * half + 3
-    if tp0 < mc_start * t_mesh - 1e-12 * t_mesh:  # pragma: no cover - guarded by the caller
-        raise GearvibError("internal: anti-aliasing margin before the integration start")
-    t_last = tp0 + (n_pts - 1) * dth
-    mc_end = mc_start + math.ceil((t_last - mc_start * t_mesh) / t_mesh + 1e-9) + 1
-    block = max(1, math.ceil(0.02 / t_mesh))  # about 20 ms of signal per block
-    bounds = sorted(
-        {
-            mc_start,
-            mc_end,
-            *[m for m in marks if mc_start < m < mc_end],
-            *range(mc_start, mc_end, block),
-        }
-    )
-    cols = 3 * n if point else 2 * n
-    cap = math.ceil(block * t_mesh / dth) + 2 * half + 8
-    buf = np.empty((cap + 2 * factor, cols))
-    out = np.empty((n_out, 3 * n))
-    states = {}
-    g0 = 0  # global index of buf[0]
-    filled = 0
-    k_done = 0
-    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
-        if a in marks:
-            states[a] = x.copy()
-        need = math.ceil((b - a) * t_mesh / dth) + 2
-        if filled + need > buf.shape[0]:
-            buf = np.concatenate([buf[:filled], np.empty((need + cap, cols))])
-        filled, _ = run_kernel(
-            model,
-            sched,
-            x,
-            a,
-            b - a,
-            args=args,
-            maps=maps,
-            out=buf,
-            t_out0=tp0 + g0 * dth,
-            dt_out=dth,
-            out_idx=filled,
-            out_stop=min(buf.shape[0], n_pts - g0),
-        )
-        avail = g0 + filled
-        if point:
-            out[g0:avail] = buf[:filled]
-            g0, filled, k_done = avail, 0, avail
-            continue
-        k_max = min(n_out - 1, (avail - 2 * half - 3) // factor)
-        if k_max >= k_done:
-            # output k needs the points k f .. k f + 2 half + 2
-            m = k_max - k_done + 1
-            _decimate(buf, k_done * factor - g0, m, n, dth, stages, eq, out, k_done)
-            k_done = k_max + 1
-            keep = k_done * factor - g0
-            rest = filled - keep
-            buf[:rest] = buf[keep:filled]
-            g0 += keep
-            filled = rest
-    if mc_end in marks:
-        states[mc_end] = x.copy()
-    if k_done != n_out:  # pragma: no cover - guarded by mc_end
-        raise GearvibError(f"internal: {k_done} of {n_out} samples written")
-    return out, states
-
-
-#: Integrate linear models with the precomputed maps of their steps
-#: (:class:`~gearvib.dynamics.integrate.StepMaps`) when that is cheaper; False: always the
-#: direct kernel (the baseline of ``benchmarks/bench_dynamics.py``).
-USE_STEP_MAPS = True
-#: Mesh periods of integration that one class of step maps must serve to be worth building
-#: (building a class costs about 25 mesh periods of the direct kernel and each mesh period
-#: with maps about a fifth of one without).
-MAPS_BREAK_EVEN = 40
-
-
-def _maps_for(model, sched, args, n_periods: int):
-    """The step maps for a run of ``n_periods`` mesh periods, when linear and worth it."""
-    if not USE_STEP_MAPS or args[13] >= 0.0:
-        return None
-    classes = mesh_period_classes(model)
-    if n_periods < MAPS_BREAK_EVEN * classes[1].size:
-        return None
-    return step_maps(model, sched, args, classes=classes)
-
-
-def _run(
-    model: DynamicModel,
-    sched,
-    *,
-    duration,
-    fs,
-    start,
-    settle,
-    settle_tolerance,
-    t_wall,
-    faults=(),
-    antialias=None,
-    oversample=OVERSAMPLE,
-):
-    from ..response import Response
-
-    n = model.n
-    mesh = model.mesh
-    nocc = mesh.occurrences
-    omega = model.omega
-    t_mesh = mesh.mesh_angle / omega
-    t_period = nocc * t_mesh
-    args = kernel_args(model)
-    nonlinear = mesh.backlash is not None
-    sigma = model.decay_rate()
-    healthy_dev = 0.0
-    n_out = int(round(duration * fs))
-    if n_out < 2:
-        raise ParameterError("fs", fs, f"at least 2 samples over the duration {duration:g} s")
-    explicit = not isinstance(start, str)
-    if isinstance(oversample, bool) or oversample not in OVERSAMPLE_CHOICES:
-        raise ParameterError(
-            "oversample", oversample, f"one of {', '.join(map(str, OVERSAMPLE_CHOICES))}"
-        )
-    if antialias is None:
-        antialias = not (explicit and settle is None)
-    factor = oversample if antialias else 1
-    # mesh periods integrated before the recording starts, for the filter's left half
-    margin = 0
-    if antialias:
-        margin = math.ceil((_filter_half(factor) + 2.0) / (factor * fs) / t_mesh + 1e-9)
-    if isinstance(start, str):
-        if start not in ("periodic", "static"):
-            raise ParameterError("start", start, "'periodic', 'static' or a state array")
-        if start == "periodic":
-            mc0, healthy_dev = _clean_period(model, last=nocc - margin)
-            x = steady_state(model, sched, mc0)
-            needs = nonlinear or healthy_dev > 1e-12
-        else:
-            mc0 = 0
-            x = np.concatenate([model.static_deflection(0.0), np.zeros(n)])
-            needs = True
-        if settle is not None:
-            extra = math.ceil(settle / t_period - 1e-9)
-        elif needs:
-            decay = math.log(1.0 / settle_tolerance) / max(sigma, 1e-12)
-            extra = max(math.ceil(decay / t_period - 1e-9), 1 if start == "static" else 0)
-            if start == "periodic" and not nonlinear:
-                # the fault's response has one stiffness period to die out before recording
-                extra = max(extra - 1, 0)
-        else:
-            extra = 0
-        mc_rec = (nocc if mc0 > 0 else 0) + extra * nocc
-    else:
-        x = np.asarray(start, dtype=float).ravel().copy()
-        if x.size != 2 * n or not np.all(np.isfinite(x)):
-            raise ParameterError("start", f"{x.size} values", f"{2 * n} finite values [q, q']")
-        mc0 = 0
-        mc_rec = 0 if settle is None else math.ceil(settle / t_period - 1e-9) * nocc
-        if antialias and mc_rec < margin:
-            raise ParameterError(
-                "antialias",
-                True,
-                "False with an explicit start state, or a "
-                f"settle time of at least {margin * t_mesh:.3g} s",
-            )
-    settled_from = mc0
-    if margin and mc_rec - margin < mc0:
-        if mc0 == 0 and healthy_dev <= 1e-12 and not explicit and start == "periodic":
-            mc0 = mc_rec - margin  # every mesh period alike: the periodic state holds anywhere
-            settled_from = mc_rec  # the filter's lead-in is not settling
-        else:
-            mc_rec += nocc * math.ceil((mc0 + margin - mc_rec) / nocc)
-    mc_start = mc_rec - margin
-    n_rec = math.ceil((n_out / fs + 2 * margin * t_mesh) / t_mesh) + 2
-    maps = _maps_for(model, sched, args, mc_start - mc0 + n_rec)
-    if mc_start - mc0 > 0:
-        run_kernel(model, sched, x, mc0, mc_start - mc0, args=args, maps=maps)
-    settling_time = max(mc_rec - settled_from, 0) * t_mesh
-    out = np.empty((n_out, 3 * n))
-    t_out0 = mc_rec * t_mesh
-    dt = 1.0 / fs
-    marks = (mc_rec, mc_rec + nocc)
-    out, states = _record(
-        model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=maps
-    )
-    x_start = states.get(mc_rec)
-    x_period = states.get(mc_rec + nocc)
-    q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
-    if not np.all(np.isfinite(out)):
-        raise GearvibError("the integration produced non-finite output")
-    periodicity = math.nan
-    if x_period is not None and x_start is not None:
-        # each state against its own range, floored at 1e-6 of the largest of its kind, so that
-        # a DOF that hardly moves (x without friction) does not blow the ratio up
-        # (a range estimate: every 8th sample is enough and costs an eighth)
-        sq, sv = np.ptp(q[::8], axis=0), np.ptp(qd[::8], axis=0)
-        sq = np.maximum(sq, 1e-6 * sq.max() if sq.max() > 0 else 1.0)
-        sv = np.maximum(sv, 1e-6 * sv.max() if sv.max() > 0 else 1.0)
-        scale = np.concatenate([sq, sv])
-        periodicity = float(np.max(np.abs(x_period - x_start) / scale))
-    time_ = np.arange(n_out) * dt
-    angle = omega * time_
-    k, fa, fbp, fbg, e, ed = mesh_terms(model, angle, side=1)
-    v = model.loa_vector
-    y = q @ v
-    yd = qd @ v
-    d = y - e
-    _check_deflection(model, time_, d, t_out0)
-    c_m = mesh.damping
-    if antialias:
-        # F_p from the gear's y equation (linear, constant coefficients, free of friction), so
-        # that it is filtered like the motion; k_m (d) at points would alias its jumps
-        iyg = model.dofs.index("y_g")
-        fp = (
-            qdd @ model.mass[iyg]
-            + qd @ model.damping[iyg]
-            + q @ model.stiffness[iyg]
-            - model.force[iyg]
-        )
-        if mesh.backlash is None:
-            loss = fp < 0
-        else:
-            loss = ~((k > 0) & (d > 0) & (fp > 0))
-    elif mesh.backlash is None:
-        fp = k * d + c_m * (yd - ed)
-        loss = fp < 0
-    else:
-        # as in the kernel: no force without a pair in contact, a contact never pulls
-        b = mesh.backlash
-        engaged = k > 0
-        contact = engaged & (d > 0)
-        back = engaged & (d < -b)
-        fp = np.where(
-            contact,
-            np.maximum(k * d + c_m * (yd - ed), 0.0),
-            np.where(back, np.minimum(k * (d + b) + c_m * (yd - ed), 0.0), 0.0),
-        )
-        loss = ~(contact & (fp > 0))
-    ip = model.dofs.index("theta_p")
-    ig = model.dofs.index("theta_g")
-    dte = mesh.base_radius_pinion * q[:, ip] - mesh.base_radius_gear * q[:, ig]
-    meta = {
-        "speed_rpm": omega * 60 / (2 * math.pi),
-        "torque": model.torque,
-        "load_torque": model.load_torque,
-        "pinion_teeth": model.pair.pinion.teeth,
-        "gear_teeth": model.pair.gear.teeth,
-        "shaft_frequency": omega / (2 * math.pi),
-        "mesh_frequency": omega / (2 * math.pi) * model.pair.pinion.teeth,
-        "faults": "; ".join(f.label() if hasattr(f, "label") else repr(f) for f in faults),
-        "faults_json": _faults_json(faults),
-        "mesh_damping": c_m,
-        "friction": mesh.friction,
-        "backlash": "none" if mesh.backlash is None else float(mesh.backlash),
-        "mean_mesh_stiffness": model.mean_mesh_stiffness,
-        "highest_frequency": sched.omega_max / (2 * math.pi),
-        "step_max": sched.max_step,
-        "step_min": sched.min_step,
-        "steps_per_mesh": sched.steps_per_mesh,
-        "omega_h": sched.omega_max * sched.max_step,
-        "start": start if isinstance(start, str) else "given",
-        "antialias": f"{factor}x triangle averages + {len(_halfbands(factor))} half-band FIR "
-        "stages + equaliser"
-        if antialias
-        else "none (point samples)",
-        "kernel": "direct"
-        if maps is None
-        else f"step maps ({maps.classes} distinct mesh period{'s' if maps.classes > 1 else ''})",
-        "settling_time": settling_time,
-        "periodicity_error": periodicity,
-        "stiffness_period": t_period,
-        "wall_time": time.perf_counter() - t_wall,
-    }
-    return Response(
-        time=time_,
-        dofs=model.dofs,
-        displacement=q,
-        velocity=qd,
-        acceleration=qdd,
-        mesh_force=fp,
-        dte=dte,
-        mesh_deflection=y,
-        mesh_stiffness=k,
-        contact_loss=loss,
-        fs=fs,
-        metadata=meta,
-        model=model,
-    )
-
-
-_NETCDF_LOCK = threading.Lock()
-
-
-def _fingerprint(value, h, depth: int = 0) -> None:
-    """Feed a stable description of ``value`` (numbers, strings, arrays, dataclasses such as
-    GearPair, MeshStiffness, faults and parameters, and containers of them) into hash ``h``."""
-    if depth > 8:
-        h.update(repr(type(value)).encode())
-        return
-    if isinstance(value, np.ndarray):
-        h.update(str(value.dtype).encode() + str(value.shape).encode())
-        h.update(np.ascontiguousarray(value).tobytes())
-    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
-        h.update(type(value).__qualname__.encode())
-        for f in dataclasses.fields(value):
-            h.update(f.name.encode())
-            _fingerprint(getattr(value, f.name), h, depth + 1)
-    elif isinstance(value, Mapping):
-        for k in sorted(value, key=str):
-            h.update(str(k).encode())
-            _fingerprint(value[k], h, depth + 1)
-    elif isinstance(value, (list, tuple)):
-        h.update(b"[")
-        for v in value:
-            _fingerprint(v, h, depth + 1)
-        h.update(b"]")
-    else:
-        h.update(repr(value).encode())
-
-
-def case_key(case: Mapping) -> str:
-    """A fingerprint of a case's :func:`simulate` keywords (the file attribute ``case_key``)."""
-    import hashlib
-
-    h = hashlib.sha256()
-    _fingerprint(dict(case), h)
-    return h.hexdigest()[:20]
-
-
-def simulate_batch(
-    cases: Sequence[Mapping],
-    *,
-    workers: int | None = None,
-    out: str | os.PathLike | None = None,
-    **common,
-) -> list:
-    """Simulate many parameter sets on all cores (for databases).
-
-    Each case is a mapping of :func:`simulate` keywords, merged over ``common``. The compiled
-    kernels release the GIL, so a thread pool runs the integrations in parallel; the cheap
-    Python preparation of each case overlaps with the others' integration.
-
-    Parameters
-    ----------
-    cases : sequence of mapping
-        Keywords of :func:`simulate` for each case.
-    workers : int, optional
-        Threads (default: all cores, ``os.cpu_count()``).
-    out : path, optional
-        A folder to write each case to as soon as it is finished, as ``case-00000.nc`` (NetCDF,
-        written to a temporary name and renamed, so a file is either whole or absent). Cases
-        whose file exists are not simulated again: a batch that was stopped (Ctrl-C, a killed
-        job) resumes where it was and loses nothing it had finished. Each file carries a
-        fingerprint of its case's keywords (attribute ``case_key``); a file of the same name
-        from other parameters stops the batch with an error instead of being returned.
-    **common
-        Keywords shared by all cases.
+def warmup() -> float:
+    """Compile (or load from the cache) the kernels on a small case.
 
     Returns
     -------
-    list of Response, or of paths with ``out``
-        In the order of ``cases``.
+    float
+        The seconds taken.
     """
-    cases = list(cases)
-    for i, c in enumerate(cases):
-        if not isinstance(c, Mapping):
-            raise ParameterError(
-                f"cases[{i}]", type(c).__name__, "a mapping of simulate() keywords"
-            )
-    if workers is None:
-        workers = os.cpu_count() or 1
-    workers = check_integer("workers", workers, 1, 4096)
-    if not cases:
-        return []
-    folder = None
-    if out is not None:
-        folder = Path(out)
-        if folder.exists() and not folder.is_dir():
-            raise ParameterError("out", str(folder), "a folder (a file of that name exists)")
-        folder.mkdir(parents=True, exist_ok=True)
-
-    def one(item):
-        i, c = item
-        kw = {**common, **c}
-        if folder is None:
-            return simulate(**kw)
-        path = folder / f"case-{i:05d}.nc"
-        key = case_key(kw)
-        if path.exists():
-            import xarray as xr
-
-            with _NETCDF_LOCK, xr.open_dataset(path) as old:
-                found = old.attrs.get("case_key")
-            if found != key:
-                raise ParameterError(
-                    "out",
-                    str(folder),
-                    f"a folder of this batch's results: {path.name} there holds case {i} with "
-                    "other parameters (another batch); use a new folder or remove that one",
-                )
-            return path
-        ds = simulate(**kw).to_xarray()
-        ds.attrs["case"] = i
-        ds.attrs["case_key"] = key
-        tmp = folder / f".case-{i:05d}.nc.part"
-        with _NETCDF_LOCK:  # the netCDF/HDF5 libraries are not thread-safe
-            ds.to_netcdf(tmp)
-        os.replace(tmp, path)
-        return path
-
-    items = list(enumerate(cases))
-    if workers == 1 or len(cases) == 1:
-        return [one(item) for item in items]
-    pool = ThreadPoolExecutor(max_workers=workers)
-    try:
-        results = list(pool.map(one, items))
-    except BaseException:
-        # stopped (Ctrl-C) or failed: drop the cases not started; those running finish and
-        # are written, so a rerun with the same ``out`` resumes after them
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
-    return results
+    t0 = time.perf_counter()
+    pair = reference_pair()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ms = mesh_stiffness(pair, points_per_mesh=8)
+    model = build_model(pair, ms)
+    sched = make_schedule(model)
+    args = kernel_args(model)
+    maps = step_maps(model, sched, args)
+    for m in (None, maps):
+        for cols in (2, 3):  # anti-aliased [q, q'] and point samples [q, q', q'']
+            x = np.zeros(2 * model.n)
+            out = np.zeros((4, cols * model.n))
+            run_kernel(model, sched, x, 0, 1, args=args, maps=m, out=out, dt_out=1e-5, out_stop=4)
+    over = recording.OVERSAMPLE
+    buf = np.zeros((2 * recording.filter_half_length(over) + 3, 2 * model.n))
+    out = np.zeros((1, 3 * model.n))
+    eq = recording.equaliser(over)
+    recording.decimate(buf, 0, 1, model.n, 1e-6, recording.halfband_stages(over), eq, out, 0)
+    model.mesh_terms(np.array([0.0, 0.1]))
+    model.mesh_force(np.ones(2), np.ones(2), np.zeros(2))
+    return time.perf_counter() - t0

@@ -99,11 +99,26 @@ class GearAnalysis:
             "indicators": dict(self.indicators),
         }
 
-    def plot(self, out_dir: Any, *, stem: str = "analysis") -> list[Any]:
-        """Write the figures (see :func:`gearvib.plotting_signal.plot_analysis`)."""
-        from ..plotting_signal import plot_analysis
+    def plot(self, kind: str = "spectrum", **kwargs: Any) -> Any:
+        """One figure of the analysis; see :func:`gearvib.plotting.plot_analysis`.
 
-        return plot_analysis(self, out_dir, stem=stem)
+        Parameters
+        ----------
+        kind : str
+            ``"raw"``, ``"tsa"``, ``"residual"`` or ``"spectrum"``
+            (:data:`gearvib.plotting.ANALYSIS_FIGURES`).
+        **kwargs
+            Passed to :func:`~gearvib.plotting.plot_analysis` (``axes``, ``unit``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The new figure (not registered with pyplot), or the one holding ``axes``; nothing
+            is written (``fig.savefig``).
+        """
+        from ..plotting.signal import plot_analysis
+
+        return plot_analysis(self, kind, **kwargs)
 
 
 def analyze_signal(
@@ -132,6 +147,30 @@ def analyze_signal(
     ``envelope_variances``: the earlier records of the same run, for NA4 and NB4; see
     :meth:`GearAnalysis.run_variances`); ``table_harmonics`` and ``table_sidebands`` size the
     sideband table.
+
+    Parameters
+    ----------
+    x : array_like
+        Vibration signal (one channel).
+    fs : float
+        Sampling rate [Hz].
+    teeth : int
+        Teeth of the gear on the averaged shaft (the mesh order).
+    shaft_hz : float, optional
+        Constant shaft speed [Hz].
+    pulse_times, tacho, pulses_per_rev, points_per_rev
+        Speed source and resampling, as :func:`gearvib.signal.time_synchronous_average`; with
+        none of ``shaft_hz``, ``pulse_times``, ``tacho`` the speed is tracked from the mesh.
+    shaft_harmonics, sidebands, residual_variances, envelope_variances, baseline_variance
+        As :func:`gearvib.signal.indicators_from_tsa`.
+    table_harmonics : int
+        Mesh harmonics in the sideband table.
+    table_sidebands : int
+        Sidebands each side of every harmonic in the sideband table.
+
+    Returns
+    -------
+    GearAnalysis
     """
     x = as_signal(x, min_length=8)
     fs = check_fs(fs)
@@ -199,6 +238,25 @@ def synthetic_gear_signal(
     ``a = (1, 0.4, 0.2)``, ``theta = 2 pi shaft_hz t`` and ``g`` a narrow once-per-revolution
     bump (a tooth losing load: many sideband families), plus Gaussian noise of std ``noise``.
     Used by the CLI's default run and the benchmark.
+
+    Parameters
+    ----------
+    fs : float
+        Sampling rate [Hz].
+    duration : float
+        Length of the signal [s].
+    teeth : int
+        Number of teeth z of the gear (the mesh order).
+    shaft_hz : float
+        Shaft speed [Hz].
+    fault : float
+        Depth of the once-per-revolution loss of mesh amplitude, 0 for a healthy gear (a
+        fraction of the mesh amplitude).
+    noise : float
+        Standard deviation of the Gaussian noise, in the units of the signal (the first mesh
+        harmonic has amplitude 1).
+    seed : int
+        Seed of the noise.
     """
     fs = check_fs(fs)
     teeth = check_teeth(teeth)

@@ -129,18 +129,35 @@ def rms(x: Any) -> float:
     r"""Root mean square, :math:`\sqrt{\frac1N \sum x_i^2}`.
 
     On the TSA this is MATLAB ``gearConditionMetrics``' ``RMS`` [MATLAB]_; [Lebold2000]_.
+
+    Parameters
+    ----------
+    x : array_like
+        The signal (one channel; the TSA for the gear indicators).
     """
     a = as_signal(x, min_length=1)
     return float(np.sqrt(np.mean(a * a)))
 
 
 def peak(x: Any) -> float:
-    r"""Peak value, :math:`\max_i |x_i|` [Lebold2000]_."""
+    r"""Peak value, :math:`\max_i |x_i|` [Lebold2000]_.
+
+    Parameters
+    ----------
+    x : array_like
+        The signal (one channel; the TSA for the gear indicators).
+    """
     return float(np.max(np.abs(as_signal(x, min_length=1))))
 
 
 def peak_to_peak(x: Any) -> float:
-    r"""Peak-to-peak value, :math:`\max_i x_i - \min_i x_i` [Lebold2000]_."""
+    r"""Peak-to-peak value, :math:`\max_i x_i - \min_i x_i` [Lebold2000]_.
+
+    Parameters
+    ----------
+    x : array_like
+        The signal (one channel; the TSA for the gear indicators).
+    """
     a = as_signal(x, min_length=1)
     return float(a.max() - a.min())
 
@@ -150,13 +167,24 @@ def crest_factor(x: Any) -> float:
 
     [Lebold2000]_; as MATLAB's ``peak2rms`` used for ``CrestFactor`` in ``gearConditionMetrics``
     (on the TSA) [MATLAB]_. NaN for an all-zero signal.
+
+    Parameters
+    ----------
+    x : array_like
+        The signal (one channel; the TSA for the gear indicators).
     """
     r = rms(x)
     return peak(x) / r if r > 0 else math.nan
 
 
 def skewness(x: Any) -> float:
-    r"""Skewness, :math:`m_3 / m_2^{3/2}` (population moments) [Samuel2005]_."""
+    r"""Skewness, :math:`m_3 / m_2^{3/2}` (population moments) [Samuel2005]_.
+
+    Parameters
+    ----------
+    x : array_like
+        The signal (one channel; the TSA for the gear indicators).
+    """
     return _normalised_moment(as_signal(x), 3)
 
 
@@ -166,6 +194,11 @@ def kurtosis(x: Any) -> float:
 
     3 for Gaussian noise, 1.5 for a sinusoid [Lebold2000]_, [Samuel2005]_. Same as MATLAB
     ``kurtosis`` (flag 1, biased) and ``gearConditionMetrics``' ``Kurtosis`` on the TSA [MATLAB]_.
+
+    Parameters
+    ----------
+    x : array_like
+        The signal (one channel; the TSA for the gear indicators).
     """
     return _normalised_moment(as_signal(x), 4)
 
@@ -216,6 +249,11 @@ def fm4(difference: Any) -> float:
     About 3 for a healthy gear (a Gaussian-like difference signal); rises when one or a few teeth
     carry a local fault. As ``FM4`` in MATLAB ``gearConditionMetrics`` (difference signal)
     [MATLAB]_; [Zakrajsek1993]_, [Lebold2000]_.
+
+    Parameters
+    ----------
+    difference : array_like
+        The difference signal (:func:`~gearvib.signal.difference_signal`).
     """
     return _normalised_moment(as_signal(difference, "difference"), 4)
 
@@ -227,6 +265,11 @@ def m6a(difference: Any) -> float:
 
     15 for Gaussian noise, 2.5 for a sinusoid. As ``M6A`` in MATLAB ``gearConditionMetrics``
     [MATLAB]_; [Lebold2000]_.
+
+    Parameters
+    ----------
+    difference : array_like
+        The difference signal (:func:`~gearvib.signal.difference_signal`).
     """
     return _normalised_moment(as_signal(difference, "difference"), 6)
 
@@ -238,6 +281,11 @@ def m8a(difference: Any) -> float:
 
     105 for Gaussian noise, 35/8 for a sinusoid. As ``M8A`` in MATLAB ``gearConditionMetrics``
     [MATLAB]_; [Lebold2000]_.
+
+    Parameters
+    ----------
+    difference : array_like
+        The difference signal (:func:`~gearvib.signal.difference_signal`).
     """
     return _normalised_moment(as_signal(difference, "difference"), 8)
 
@@ -262,6 +310,14 @@ def na4(residual: Any, previous_variances: Sequence[float] = ()) -> float:
     fall back. With no history NA4 is the residual's kurtosis. As ``NA4`` in MATLAB
     ``gearConditionMetrics``, which averages the variance over the records up to the current
     one in chronological order [MATLAB]_; see also [Lebold2000]_ and :func:`na4_series`.
+
+    Parameters
+    ----------
+    residual : array_like
+        The current record's residual signal (:func:`~gearvib.signal.residual_signal`).
+    previous_variances : sequence of float
+        Residual variances of the earlier records of the run, oldest first, in the units of the
+        signal squared; empty for none.
     """
     r = as_signal(residual, "residual")
     return _normalised_moment(r, 4, variance=_mean_variance(r, previous_variances))
@@ -278,6 +334,14 @@ def na4_star(residual: Any, baseline_variance: float) -> float:
     the record at which damage is first detected, then lock it; pass that locked value. Until
     a baseline is known, :func:`indicators_from_tsa` uses the run-averaged variance, so that
     NA4* equals NA4 there, as in the source.
+
+    Parameters
+    ----------
+    residual : array_like
+        The residual signal (:func:`~gearvib.signal.residual_signal`).
+    baseline_variance : float
+        The baseline residual variance of the healthy gear, positive, in units of the signal
+        squared.
     """
     r = as_signal(residual, "residual")
     v = check_range("baseline_variance", baseline_variance, 0.0)
@@ -285,7 +349,13 @@ def na4_star(residual: Any, baseline_variance: float) -> float:
 
 
 def na4_series(residuals: Sequence[Any]) -> np.ndarray:
-    """NA4 of each record of a run, in chronological order (the variance averaged over 1..j)."""
+    """NA4 of each record of a run, in chronological order (the variance averaged over 1..j).
+
+    Parameters
+    ----------
+    residuals : sequence of array_like
+        The residual signals of the records of a run, in chronological order.
+    """
     out, variances = [], []
     for j, r in enumerate(residuals):
         a = as_signal(r, f"residuals[{j}]")
@@ -302,6 +372,16 @@ def nb4_envelope(tsa: TSAResult | Any, teeth: int, *, halfwidth: float | None = 
     ``halfwidth = teeth / 2`` (the primary mesh order with all its sidebands, clear of the
     second harmonic: this library's choice). The filter is ideal (order domain) and the envelope
     is :math:`|x_b + i\,\mathcal{H}(x_b)|` (:func:`gearvib.signal.band_envelope`).
+
+    Parameters
+    ----------
+    tsa : TSAResult or array_like
+        The averaged revolution.
+    teeth : int
+        Mesh order (teeth of the gear on the averaged shaft).
+    halfwidth : float, optional
+        Half-width of the band about the mesh order [orders], in (0, teeth); default
+        ``teeth / 2``.
     """
     avg = tsa.average if isinstance(tsa, TSAResult) else as_signal(tsa, "tsa", 4)
     teeth = check_teeth(teeth)
@@ -320,6 +400,14 @@ def nb4(envelope: Any, previous_variances: Sequence[float] = ()) -> float:
 
     with :math:`s` the Hilbert envelope of the signal band-passed about the mesh frequency
     (:func:`nb4_envelope`) [Lebold2000]_. Damaged teeth modulate the load, hence the envelope.
+
+    Parameters
+    ----------
+    envelope : array_like
+        The current record's mesh-band envelope (:func:`nb4_envelope`).
+    previous_variances : sequence of float
+        Envelope variances of the earlier records of the run, oldest first, in the units of the
+        signal squared; empty for none.
     """
     s = as_signal(envelope, "envelope")
     return _normalised_moment(s, 4, variance=_mean_variance(s, previous_variances))
@@ -331,6 +419,13 @@ def energy_ratio(difference: Any, regular: Any) -> float:
     ``d`` the difference signal, ``y`` the regular signal (mesh harmonics). Rises when energy
     moves from the mesh harmonics to the rest of the spectrum (heavy, distributed wear). As
     ``EnergyRatio`` in MATLAB ``gearConditionMetrics`` [MATLAB]_; [Lebold2000]_.
+
+    Parameters
+    ----------
+    difference : array_like
+        The difference signal d (:func:`~gearvib.signal.difference_signal`).
+    regular : array_like
+        The regular signal y (:func:`~gearvib.signal.regular_signal`).
     """
     ry = rms(regular)
     return rms(difference) / ry if ry > 0 else math.nan
@@ -344,6 +439,13 @@ def sideband_level_factor(tsa: TSAResult | Any, teeth: int) -> float:
     the sum of the first-order sidebands about the fundamental mesh order divided by the standard
     deviation of the TSA. Sensitive to a cracked or broken tooth (which modulates once per
     revolution).
+
+    Parameters
+    ----------
+    tsa : TSAResult or array_like
+        The averaged revolution.
+    teeth : int
+        Mesh order :math:`N_t`.
     """
     avg = tsa.average if isinstance(tsa, TSAResult) else as_signal(tsa, "tsa", 4)
     teeth = check_teeth(teeth)
@@ -355,7 +457,15 @@ def sideband_level_factor(tsa: TSAResult | Any, teeth: int) -> float:
 
 
 def sideband_index(tsa: TSAResult | Any, teeth: int) -> float:
-    r"""Sideband index [Lebold2000]_: :math:`SI = (A(N_t - 1) + A(N_t + 1)) / 2`."""
+    r"""Sideband index [Lebold2000]_: :math:`SI = (A(N_t - 1) + A(N_t + 1)) / 2`.
+
+    Parameters
+    ----------
+    tsa : TSAResult or array_like
+        The averaged revolution.
+    teeth : int
+        Mesh order :math:`N_t`.
+    """
     avg = tsa.average if isinstance(tsa, TSAResult) else as_signal(tsa, "tsa", 4)
     teeth = check_teeth(teeth)
     orders, amp = order_amplitudes(avg)
@@ -372,6 +482,13 @@ def energy_operator(x: Any, *, periodic: bool = True) -> float:
 
     [Kaiser1990]_. ``periodic=True`` wraps the ends (right for one averaged revolution); otherwise
     the first and last samples are dropped.
+
+    Parameters
+    ----------
+    x : array_like
+        The signal, at least 3 samples (one averaged revolution for the gear indicator).
+    periodic : bool
+        Treat the signal as periodic (wrap the ends) rather than drop the first and last samples.
     """
     a = as_signal(x, min_length=3)
     if periodic:
@@ -415,9 +532,10 @@ def indicators_from_tsa(
     sidebands : int
         Sideband families removed in the difference signal.
     residual_variances, envelope_variances : sequence of float
-        Variances of the residuals / envelopes of earlier records of the same run (NA4, NB4).
+        Variances of the residuals / envelopes of earlier records of the same run (NA4, NB4),
+        in units of the signal squared.
     baseline_variance : float, optional
-        Residual variance of the healthy gear (NA4*).
+        Residual variance of the healthy gear (NA4*), in units of the signal squared.
     """
     avg = tsa.average if isinstance(tsa, TSAResult) else as_signal(tsa, "tsa", 4)
     teeth = check_teeth(teeth)
@@ -477,10 +595,12 @@ def indicators(
         Sampling rate [Hz].
     teeth : int
         Teeth of the gear on the averaged shaft (the mesh order).
-    shaft_hz, pulse_times, tacho, pulses_per_rev, points_per_rev :
+    shaft_hz : float, optional
+        Constant shaft speed [Hz].
+    pulse_times, tacho, pulses_per_rev, points_per_rev
         Speed source and resampling, as :func:`gearvib.signal.time_synchronous_average`; with
         none of ``shaft_hz``, ``pulse_times``, ``tacho`` the speed is tracked from the mesh.
-    shaft_harmonics, sidebands, residual_variances, envelope_variances, baseline_variance :
+    shaft_harmonics, sidebands, residual_variances, envelope_variances, baseline_variance
         As :func:`indicators_from_tsa`.
 
     Returns

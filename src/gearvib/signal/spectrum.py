@@ -181,6 +181,20 @@ def band_envelope(x: Any, fs: float, band: tuple[float, float]) -> np.ndarray:
     The band-pass filter is ideal (frequency-domain, zero phase) and keeps only positive
     frequencies (times 2), so the inverse FFT is directly the analytic signal of the band, whose
     modulus is the Hilbert envelope. The signal is treated as periodic (exact for a TSA).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal (one channel).
+    fs : float
+        Sampling rate [Hz] (the points per revolution for a TSA, then ``band`` is in orders).
+    band : (float, float)
+        Low and high edges of the pass band [Hz], within [0, fs / 2].
+
+    Returns
+    -------
+    ndarray
+        The envelope, of the length of ``x``, in the signal's unit.
     """
     x = as_signal(x)
     fs = check_fs(fs)
@@ -213,6 +227,21 @@ def envelope_spectrum(
     Give ``band = (low, high)`` [Hz] or ``center_hz`` (e.g. a mesh harmonic) with
     ``bandwidth_hz`` (full width). The envelope's mean is removed before the spectrum.
 
+    Parameters
+    ----------
+    x : array_like
+        Signal (one channel).
+    fs : float
+        Sampling rate [Hz].
+    band : (float, float), optional
+        Low and high edges of the pass band [Hz].
+    center_hz : float, optional
+        Centre of the band [Hz], with ``bandwidth_hz`` (when ``band`` is not given).
+    bandwidth_hz : float, optional
+        Full width of the band about ``center_hz`` [Hz].
+    window : str
+        Window name for the envelope's spectrum (see :func:`amplitude_spectrum`).
+
     Returns
     -------
     frequency : ndarray
@@ -240,10 +269,10 @@ def sideband_table(
     harmonics: int = 3,
     sidebands: int = 3,
     tolerance: float | None = None,
-    reference: str | float = "carrier",
+    relative_to: str | float = "carrier",
     unit: str = "order",
 ) -> pd.DataFrame:
-    """Amplitudes at ``k * carrier +- n * spacing``, linear and in dB, with the reference stated.
+    """Amplitudes at ``k * carrier +- n * spacing``, linear and in dB, with what 0 dB is stated.
 
     Parameters
     ----------
@@ -260,17 +289,18 @@ def sideband_table(
     tolerance : float, optional
         Half-width around each nominal position where the largest amplitude is taken; default
         half a bin (the nearest bin).
-    reference : "carrier" or float
+    relative_to : "carrier" or float
         ``"carrier"``: dB re the amplitude at the same harmonic k f_m (the carrier reads 0 dB);
-        a number: dB re that absolute amplitude (e.g. 1.0 for dB re 1 signal unit).
+        a number: dB re that absolute amplitude, in the units of the signal (e.g. 1.0 for dB re
+        1 signal unit).
     unit : str
         Name of the axis unit, for the table's columns and attributes.
 
     Returns
     -------
     pandas.DataFrame
-        Columns ``harmonic, sideband, position, amplitude, level_db, reference``;
-        ``df.attrs["reference"]`` states the dB reference in words.
+        Columns ``harmonic, sideband, position, amplitude, level_db, relative_to``;
+        ``df.attrs["relative_to"]`` states in words what the levels are relative to.
     """
     ax = np.asarray(axis, dtype=float)
     amp = np.asarray(amplitude, dtype=float)
@@ -282,14 +312,14 @@ def sideband_table(
     sidebands = check_integer("sidebands", sidebands, 0)
     step = float(np.median(np.diff(ax)))
     tol = 0.5 * step if tolerance is None else check_range("tolerance", tolerance, 0.0)
-    if isinstance(reference, str):
-        if reference != "carrier":
-            raise ParameterError("reference", reference, "'carrier' or a positive number")
-        ref_text = f"dB re the amplitude at k x carrier ({unit})"
-        ref_value = None
+    if isinstance(relative_to, str):
+        if relative_to != "carrier":
+            raise ParameterError("relative_to", relative_to, "'carrier' or a positive number")
+        relative_text = f"dB re the amplitude at k x carrier ({unit})"
+        zero_db = None
     else:
-        ref_value = check_range("reference", reference, 0.0)
-        ref_text = f"dB re {ref_value:g} (signal unit)"
+        zero_db = check_range("relative_to", relative_to, 0.0)
+        relative_text = f"dB re {zero_db:g} (signal unit)"
 
     def at(pos: float) -> float:
         i0 = int(np.searchsorted(ax, pos - tol - 1e-12 * abs(pos)))
@@ -304,18 +334,18 @@ def sideband_table(
         if k * carrier + 0.5 * step > ax[-1]:
             break
         a_c = at(k * carrier)
-        ref = a_c if ref_value is None else ref_value
+        base = a_c if zero_db is None else zero_db
         for n in range(-sidebands, sidebands + 1):
             pos = k * carrier + n * spacing
             if pos < ax[0] or pos > ax[-1]:
                 continue
             a = at(pos)
-            level = 20 * math.log10(a / ref) if a > 0 and ref > 0 else -math.inf
-            rows.append((k, n, pos, a, level, ref_text))
+            level = 20 * math.log10(a / base) if a > 0 and base > 0 else -math.inf
+            rows.append((k, n, pos, a, level, relative_text))
     df = pd.DataFrame(
-        rows, columns=["harmonic", "sideband", "position", "amplitude", "level_db", "reference"]
+        rows, columns=["harmonic", "sideband", "position", "amplitude", "level_db", "relative_to"]
     )
-    df.attrs["reference"] = ref_text
+    df.attrs["relative_to"] = relative_text
     df.attrs["unit"] = unit
     return df
 
@@ -326,13 +356,35 @@ def tsa_sideband_table(
     *,
     harmonics: int = 3,
     sidebands: int = 3,
-    reference: str | float = "carrier",
+    relative_to: str | float = "carrier",
     shaft_hz: float | None = None,
 ) -> pd.DataFrame:
     """Sideband table from the order spectrum of a TSA: exact bins at ``k teeth +- n`` orders.
 
     Adds a ``frequency_hz`` column when the shaft speed is known (from the :class:`TSAResult` or
     ``shaft_hz``).
+
+    Parameters
+    ----------
+    tsa : TSAResult or array_like
+        The averaged revolution.
+    teeth : int
+        Mesh order (teeth of the gear on the averaged shaft).
+    harmonics : int
+        Mesh harmonics k = 1 .. harmonics.
+    sidebands : int
+        Sidebands n = 1 .. sidebands each side.
+    relative_to : "carrier" or float
+        What 0 dB is, as for :func:`sideband_table`: ``"carrier"`` or an absolute amplitude, in
+        the units of the signal.
+    shaft_hz : float, optional
+        Shaft speed [Hz] for the ``frequency_hz`` column; default the :class:`TSAResult`'s (no
+        column for a bare array).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The table of :func:`sideband_table`, positions in orders.
     """
     teeth = check_teeth(teeth)
     orders, amp = order_amplitudes(tsa)
@@ -343,7 +395,7 @@ def tsa_sideband_table(
         spacing=1.0,
         harmonics=harmonics,
         sidebands=sidebands,
-        reference=reference,
+        relative_to=relative_to,
         unit="order",
     )
     fr = tsa.shaft_hz if isinstance(tsa, TSAResult) and shaft_hz is None else shaft_hz

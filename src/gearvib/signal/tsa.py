@@ -180,7 +180,8 @@ def detect_pulses(
     fs : float
         Sampling rate [Hz].
     threshold : float, optional
-        Crossing level. Default: halfway between the 1st and 99th percentiles.
+        Crossing level, in the units of ``tacho``. Default: halfway between the 1st and 99th
+        percentiles.
     hysteresis : float
         Fraction of the signal's range the signal must fall back below the threshold before the
         next crossing counts, in [0, 0.5).
@@ -649,7 +650,8 @@ def time_synchronous_average(
     upsample : int
         Band-limited upsampling before it (see :func:`angular_resample`; default 4).
     tacho_threshold : float, optional
-        Threshold for the pulse detection.
+        Threshold for the pulse detection, in the units of ``tacho`` (see
+        :func:`detect_pulses`; default: halfway between its 1st and 99th percentiles).
     track_speed : bool
         Estimate the speed from the mesh phase even when ``shaft_hz`` is given.
 
@@ -741,6 +743,18 @@ def order_amplitudes(tsa: TSAResult | Any) -> tuple[np.ndarray, np.ndarray]:
     With ``P`` points per revolution, bin ``k`` of the FFT is shaft order ``k`` exactly; a
     component ``A cos(k theta + phi)`` has amplitude ``A``: ``A_k = 2 |X_k| / P`` for
     ``0 < k < P/2`` and ``|X_0| / P`` for the mean.
+
+    Parameters
+    ----------
+    tsa : TSAResult or array_like
+        The averaged revolution, ``P`` points.
+
+    Returns
+    -------
+    orders : ndarray
+        Shaft orders 0 .. P // 2.
+    amplitudes : ndarray
+        Peak amplitude at each order, in the units of the average.
     """
     a = _average_of(tsa)
     spec = np.abs(np.fft.rfft(a)) / a.size
@@ -834,6 +848,17 @@ def difference_signal(
     components" (shaft orders, mesh harmonics and their first-order sidebands) removed; MATLAB's
     ``tsadifference`` with ``NumSidebands = 1``. Removed orders: 0, 1 .. ``shaft_harmonics``,
     ``k * teeth`` and ``k * teeth +- n`` for n = 1 .. ``sidebands``.
+
+    Parameters
+    ----------
+    tsa : TSAResult or array_like
+        The averaged revolution.
+    teeth : int
+        Mesh order (teeth of the gear on the averaged shaft).
+    shaft_harmonics : int
+        Number of shaft orders removed (1, 2, .. shaft_harmonics); 0 removes none.
+    sidebands : int
+        Sideband families removed on each side of every mesh harmonic.
     """
     a = _average_of(tsa)
     teeth = check_teeth(teeth)

@@ -1,5 +1,6 @@
 """Mesh stiffness by the potential energy method (:mod:`.energy` terms, :mod:`.mesh` assembly,
-:mod:`.faults` tooth faults)."""
+:mod:`.faults` tooth faults; :mod:`.adaptive`, not imported here, the slow adaptive-quadrature
+cross-check of the tests and benchmarks)."""
 
 from . import energy, faults
 from .faults import (

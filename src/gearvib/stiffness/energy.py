@@ -55,7 +55,20 @@ SAINSOT_RANGE = {"h_f": (1.4, 7.0), "theta_f": (0.01, 0.12)}
 
 
 def section_properties(half_thickness, width):
-    """Area [m^2] and second moment of area [m^4] of rectangular sections 2 h by L."""
+    """Area [m^2] and second moment of area [m^4] of rectangular sections 2 h by L.
+
+    Parameters
+    ----------
+    half_thickness : float or array_like
+        Half-thickness h of the sections [m].
+    width : float or array_like
+        Face width L of the sections [m].
+
+    Returns
+    -------
+    area, second_moment : ndarray
+        A = 2 h L [m^2] and I = (2 h)^3 L / 12 [m^4].
+    """
     h = np.asarray(half_thickness, dtype=float)
     return 2.0 * h * width, (2.0 * h) ** 3 * width / 12.0
 
@@ -98,6 +111,19 @@ def shear_compliance(w, area, alpha, shear_modulus, shear_factor: float = SHEAR_
     """Shear compliance 1/k_s [m/N] (Yang & Lin 1987; Tian 2004, eq. 2.21).
 
     1/k_s = integral 1.2 cos^2(alpha) / (G A(y)) dy
+
+    Parameters
+    ----------
+    w : ndarray (n, q), or (q,) for nodes shared by all contacts
+        Quadrature weights along the centreline [m].
+    area : ndarray (n, q) or (q,)
+        A at the nodes [m^2].
+    alpha : ndarray (n,)
+        Load angle to the normal of the centreline [rad].
+    shear_modulus : float
+        G [Pa].
+    shear_factor : float
+        Shear correction factor of the section (1.2 for a rectangle, :data:`SHEAR_FACTOR`).
     """
     return shear_factor * np.cos(alpha) ** 2 * np.sum(w / area, axis=-1) / shear_modulus
 
@@ -106,6 +132,17 @@ def axial_compliance(w, area, alpha, youngs_modulus):
     """Axial-compression compliance 1/k_a [m/N] (Tian 2004, eq. 2.22).
 
     1/k_a = integral sin^2(alpha) / (E A(y)) dy
+
+    Parameters
+    ----------
+    w : ndarray (n, q), or (q,) for nodes shared by all contacts
+        Quadrature weights along the centreline [m].
+    area : ndarray (n, q) or (q,)
+        A at the nodes [m^2].
+    alpha : ndarray (n,)
+        Load angle to the normal of the centreline [rad].
+    youngs_modulus : float
+        E [Pa].
     """
     return np.sin(alpha) ** 2 * np.sum(w / area, axis=-1) / youngs_modulus
 
@@ -116,6 +153,20 @@ def hertz_compliance(width, youngs_modulus_1, poisson_1, youngs_modulus_2=None, 
     k_h = pi L E* / 2 with 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2, which for identical materials is
     k_h = pi E L / (4 (1 - nu^2)) (Yang & Lin 1987; Tian 2004, eq. 2.17). Independent of the load
     and of the contact position; ``width`` may be an array (a pit shortens the contact line).
+
+    Parameters
+    ----------
+    width : float or array_like
+        Length L of the contact line [m].
+    youngs_modulus_1 : float
+        Young's modulus of the first body E1 [Pa].
+    poisson_1 : float
+        Poisson's ratio of the first body nu1.
+    youngs_modulus_2 : float or None
+        Young's modulus of the second body E2 [Pa]; ``None``: the first body's (and then its
+        Poisson's ratio too).
+    poisson_2 : float or None
+        Poisson's ratio of the second body nu2.
     """
     if youngs_modulus_2 is None:
         youngs_modulus_2, poisson_2 = youngs_modulus_1, poisson_1
@@ -155,7 +206,7 @@ def foundation_compliance(u_f, s_f, h_f, theta_f, alpha, youngs_modulus, width, 
     s_f : float
         Tooth thickness at the root circle, the arc 2 r_f theta_f [m].
     h_f : float
-        r_f / r_int: root radius over bore (or rim) radius [-].
+        r_f / r_int: root radius over bore (or rim) radius.
     theta_f : float
         Half-angle of the tooth at the root circle [rad].
     alpha : ndarray

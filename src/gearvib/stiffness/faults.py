@@ -7,7 +7,8 @@ is resolved against the gear pair into geometric primitives that act on the toot
 
 * a crack leaves part of each section above its start ineffective (Tian 2004; Wu et al. 2008);
 * pits and spalls remove material under the flank over part of the face, and shorten the contact
-  line while the contact point is on them (Liang et al. 2016; the reference study, section 2.3);
+  line while the contact point is on them (Liang et al. 2016; the study that gearvib
+  implements, *Modeling and Fault Analysis of Spur Gear Dynamics*, section 2.3);
 * chipping and broken teeth remove the tooth above a height over part (or all) of the face: the
   contact is lost where material is missing;
 * a missing tooth never carries load.
@@ -176,6 +177,13 @@ class ToothFault:
         raise NotImplementedError
 
     def check_tooth(self, pair) -> None:
+        """Raise :class:`~gearvib.ParameterError` unless ``tooth`` exists on the gear of ``pair``.
+
+        Parameters
+        ----------
+        pair : GearPair
+            The pair the fault is applied to.
+        """
         z = getattr(pair, self.gear).teeth
         check_integer(f"{self.kind}.tooth", self.tooth, 0, z - 1)
 
@@ -249,13 +257,17 @@ class RootCrack(ToothFault):
     centreline, to ``depth``; its tip lies at half-thickness h_q = h_0 - depth sin(angle), h_0 the
     half-thickness at the start. Sections above the start with h_x > h_q keep only the part between
     the unloaded flank and the crack tip: A_x = (h_x + h_q) L, I_x = (h_x + h_q)^3 L / 12 (the
-    reference study's first case reads (h_x + h_x) for 2 h_x). A crack past the centreline
+    study's first case, its section 2.2, reads (h_x + h_x) for 2 h_x). A crack past the centreline
     (h_q < 0) uses the same ligament h_x + h_q (the second case), down to a ligament of
     :data:`LIGAMENT_LIMIT` of the section at the tip; deeper cracks are refused: use
     :class:`BrokenTooth`. Contact, Hertz and foundation terms are unchanged (Wu et al. 2008).
 
     Parameters
     ----------
+    gear : {"pinion", "gear"}
+        The gear whose tooth is faulty.
+    tooth : int
+        Index of the faulty tooth (see :class:`ToothFault`).
     depth : float
         Crack depth q [m] at its deepest point on the face.
     angle : float
@@ -299,14 +311,31 @@ class RootCrack(ToothFault):
         return f"crack {self.depth * 1e3:g} mm at {self.angle / _DEG:g} deg"
 
     def start_parameter(self, gear) -> float:
-        """Fillet parameter phi of the crack start."""
+        """Fillet parameter phi of the crack start.
+
+        Parameters
+        ----------
+        gear : Gear
+            The cracked gear (its generated fillet).
+
+        Returns
+        -------
+        float
+            The rolling angle phi of the generating rack at the crack start [rad].
+        """
         prof = gear.profile
         if self.start is None:
             return critical_fillet_parameter(gear)
         return prof.phi_root + self.start * (prof.phi_form - prof.phi_root)
 
     def start_point(self, gear) -> tuple[float, float]:
-        """Half-thickness and centreline coordinate of the crack start [m]."""
+        """Half-thickness and centreline coordinate of the crack start [m].
+
+        Parameters
+        ----------
+        gear : Gear
+            The cracked gear.
+        """
         h, y = gear.profile.fillet_point(self.start_parameter(gear))
         return float(h), float(y)
 
@@ -347,6 +376,10 @@ class Pit(ToothFault):
 
     Parameters
     ----------
+    gear : {"pinion", "gear"}
+        The gear whose tooth is faulty.
+    tooth : int
+        Index of the faulty tooth (see :class:`ToothFault`).
     length : float
         Extent along the profile [m] (arc length of the involute); for a circular pit, its diameter.
     width : float
@@ -358,6 +391,7 @@ class Pit(ToothFault):
     face_position : float or None
         Centre of the pit across the face, from one face end [m]; ``None``: mid-face.
     shape : {"rectangular", "circular"}
+        A rectangle ``length`` x ``width`` on the flank, or a circle of diameter ``length``.
     """
 
     length: float
@@ -449,6 +483,26 @@ class Spall(Pit):
     """A large surface defect: a rectangular pit that may cover the whole face (default).
 
     Where it covers the whole contact line, the pair loses contact while the contact point is on it.
+
+    Parameters
+    ----------
+    gear : {"pinion", "gear"}
+        The gear whose tooth is faulty.
+    tooth : int
+        Index of the faulty tooth (see :class:`ToothFault`).
+    length : float
+        Extent along the profile [m] (arc length of the involute); for a circular spall, its
+        diameter.
+    width : float or None
+        Extent across the face [m]; ``None``: the whole face (then always rectangular).
+    depth : float
+        Depth into the tooth [m].
+    radius : float or None
+        Radius on the gear of the spall's centre [m]; ``None``: the pitch circle.
+    face_position : float or None
+        Centre of the spall across the face, from one face end [m]; ``None``: mid-face.
+    shape : {"rectangular", "circular"}
+        As for :class:`Pit`.
     """
 
     width: float | None = None  # type: ignore[assignment]
@@ -489,6 +543,25 @@ class Pitting(ToothFault):
     placed at random, without overlap, within ``band`` (a fraction of the active profile centred on
     the pitch point) until they cover that fraction of the active flank's area; ``seed`` makes the
     placement reproducible.
+
+    Parameters
+    ----------
+    gear : {"pinion", "gear"}
+        The gear whose tooth is faulty.
+    tooth : int
+        Index of the faulty tooth (see :class:`ToothFault`).
+    pits : sequence of Pit
+        The pits, placed explicitly (each moved to this fault's gear and tooth); used when
+        ``area_fraction`` is ``None``.
+    area_fraction : float or None
+        Fraction of the active flank's area to cover with placed pits, in (0, 0.6].
+    seed : int
+        Seed of the random placement.
+    pit_length, pit_width, pit_depth : float
+        Size of each placed pit: along the profile, across the face and into the tooth [m].
+    band : float
+        Part of the active profile, centred on the pitch point, in which pits are placed, as a
+        fraction of its length, in (0, 1].
     """
 
     pits: tuple[Pit, ...] = ()
@@ -520,7 +593,13 @@ class Pitting(ToothFault):
         return f"pitting, {len(self.pits)} pits"
 
     def placed_pits(self, pair) -> tuple[Pit, ...]:
-        """The pits, placed for ``pair`` when an area fraction is given (reproducible from seed)."""
+        """The pits, placed for ``pair`` when an area fraction is given (reproducible from seed).
+
+        Parameters
+        ----------
+        pair : GearPair
+            The pair whose gear carries the pits (it sets the active flank).
+        """
         cache = self.__dict__.setdefault("_placed", {})
         key = id(pair)
         if key not in cache or cache[key][0] is not pair:
@@ -611,6 +690,10 @@ class BrokenTooth(ToothFault):
 
     Parameters
     ----------
+    gear : {"pinion", "gear"}
+        The gear whose tooth is faulty.
+    tooth : int
+        Index of the faulty tooth (see :class:`ToothFault`).
     radius : float or None
         Radius of the fracture plane on the gear [m]; ``None``: at the root circle (the whole tooth
         is gone, as :class:`MissingTooth`).
@@ -676,6 +759,21 @@ class Chipping(BrokenTooth):
     """A chipped tip corner: the tooth missing above ``radius`` over ``width`` from a face end.
 
     Defaults: a quarter of the face width, above the radius halfway between pitch and tip circles.
+
+    Parameters
+    ----------
+    gear : {"pinion", "gear"}
+        The gear whose tooth is faulty.
+    tooth : int
+        Index of the faulty tooth (see :class:`ToothFault`).
+    radius : float or None
+        Radius of the fracture plane on the gear [m]; ``None``: halfway between the pitch and the
+        tip circle.
+    width : float or None
+        Extent of the chip across the face [m], from ``face_start``; ``None``: a quarter of the face
+        width.
+    face_start : float
+        Where the chip starts across the face, from one face end [m].
     """
 
     kind: ClassVar[str] = "chipping"
@@ -694,7 +792,15 @@ class Chipping(BrokenTooth):
 
 @dataclass(frozen=True, kw_only=True)
 class MissingTooth(ToothFault):
-    """The tooth is missing: its pair carries no load."""
+    """The tooth is missing: its pair carries no load.
+
+    Parameters
+    ----------
+    gear : {"pinion", "gear"}
+        The gear whose tooth is faulty.
+    tooth : int
+        Index of the faulty tooth (see :class:`ToothFault`).
+    """
 
     kind: ClassVar[str] = "missing"
 
@@ -751,18 +857,21 @@ class FaultyTooth:
     face_width: float
     z: np.ndarray = field(repr=False)
     wz: np.ndarray = field(repr=False)
-    window: tuple[float, float] | None = None  # the part of the face that meets the mate
+    face_overlap: tuple[float, float] | None = None  # the part of the face that meets the mate
 
     @property
     def missing(self) -> bool:
         return any(isinstance(p, _Missing) for p in self.primitives)
 
     @classmethod
-    def build(cls, primitives, face_width: float, order: int = 8, window=None) -> FaultyTooth:
-        """Strips across the face from the faults' edges (and the contact ``window``'s)."""
+    def build(
+        cls, primitives, face_width: float, order: int = 8, face_overlap=None
+    ) -> FaultyTooth:
+        """Strips across the face from the faults' edges (and those of ``face_overlap``, the
+        part of the face that meets the mate)."""
         breaks = {0.0, face_width}
-        if window is not None:
-            breaks.update(b for b in window if 0.0 < b < face_width)
+        if face_overlap is not None:
+            breaks.update(b for b in face_overlap if 0.0 < b < face_width)
         smooth = []
         for p in primitives:
             for zb in p.z_breaks():
@@ -788,7 +897,7 @@ class FaultyTooth:
             face_width,
             np.concatenate(zs),
             np.concatenate(ws),
-            None if window is None else (float(window[0]), float(window[1])),
+            None if face_overlap is None else (float(face_overlap[0]), float(face_overlap[1])),
         )
 
     def quadrature_breaks(self, gear) -> tuple[list[float], list[float]]:
@@ -975,7 +1084,7 @@ class FaultyTooth:
             return np.zeros_like(t)
         monotone = t.ndim == 1 and bool(np.all(np.diff(t) >= 0))
         if monotone and self._disjoint_pits:
-            a, b = self.window if self.window is not None else (0.0, self.face_width)
+            a, b = self.face_overlap if self.face_overlap is not None else (0.0, self.face_width)
             lost = np.array([max(0.0, min(p.z2, b) - max(p.z1, a)) for p in self.primitives])
             lost_at = self._covering_sums(
                 t,
@@ -1003,6 +1112,6 @@ class FaultyTooth:
                     present[lo:hi, self._strips(p)] = False
                 else:
                     present[on_t, self._strips(p)] = False
-        if self.window is not None:
-            present &= (z >= self.window[0]) & (z <= self.window[1])
+        if self.face_overlap is not None:
+            present &= (z >= self.face_overlap[0]) & (z <= self.face_overlap[1])
         return np.sum(wz * present, axis=-1)

@@ -6,8 +6,9 @@ bending, shear, axial and fillet-foundation compliances at the current contact p
     1/k_pair = 1/k_h + sum over pinion and gear of (1/k_b + 1/k_s + 1/k_a + 1/k_f),
 
 and the mesh stiffness is the sum of k_pair over the pairs in contact (Tian 2004; Sainsot et al.
-2004; the reference study, section 2.1). Every tooth's compliance is kept as a function of its own
-contact position, so faults on any tooth of either gear combine over the hunting period.
+2004; the study that gearvib implements, *Modeling and Fault Analysis of Spur Gear Dynamics*,
+section 2.1). Every tooth's compliance is kept as a function of its own contact position, so
+faults on any tooth of either gear combine over the hunting period.
 
 The bending, shear and axial integrals run along the real generated profile, from the root circle
 through the trochoidal fillet and the involute to the contact point (Ma et al. 2014), by
@@ -23,6 +24,7 @@ https://doi.org/10.1016/j.engfailanal.2014.05.018
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -51,15 +53,32 @@ def tooth_compliance(
     order: int = DEFAULT_ORDER,
     warn: bool = True,
     faulty: FaultyTooth | None = None,
-    window: tuple[float, float] | None = None,
+    face_overlap: tuple[float, float] | None = None,
 ) -> dict[str, np.ndarray]:
     """Compliance terms [m/N] of a tooth of ``gear`` loaded at contact radii ``radius`` [m].
 
     Returns a mapping ``{"bending", "shear", "axial", "foundation"} -> ndarray`` of the shape of
     ``radius``. With ``faulty`` (the faults on this tooth, see :mod:`.faults`), the sections
     and the foundation's loaded width are those of the faulty tooth; where no contact line is
-    left the compliance is infinite. ``window`` is the part of the face that meets the mate
-    (default: the whole face); it sets the foundation's loaded width of a healthy tooth.
+    left the compliance is infinite. ``face_overlap`` is the part of the face that meets the
+    mate (default: the whole face); it sets the foundation's loaded width of a healthy tooth.
+
+    Parameters
+    ----------
+    gear : Gear
+        The gear whose tooth is loaded (its profile, material, face width and bore).
+    radius : float or array_like
+        Contact radii on the involute [m], between the form and the tip radius.
+    order : int
+        Gauss-Legendre order on each part of the profile (fillet, involute).
+    warn : bool
+        Warn (:class:`~gearvib.FittedRangeWarning`) where the fillet-foundation formula is used
+        outside the range it was fitted on.
+    faulty : FaultyTooth or None
+        The faults on this tooth, combined (``None``: a healthy tooth).
+    face_overlap : tuple of float or None
+        ``(start, end)`` of the part of the face that meets the mate, from the face's edge [m]
+        (``None``: the whole face).
     """
     r = np.asarray(radius, dtype=float)
     lo, hi = gear.form_radius, gear.tip_radius
@@ -73,7 +92,7 @@ def tooth_compliance(
     breaks = ((), ()) if faulty is None else faulty.quadrature_breaks(gear)
     geo = _load_geometry(gear, r.ravel(), order, breaks)
     if faulty is None:
-        width = gear.face_width if window is None else window[1] - window[0]
+        width = gear.face_width if face_overlap is None else face_overlap[1] - face_overlap[0]
     else:
         width = faulty.contact_width(geo.t_c)
     out = _terms(gear, geo, _sections(gear, geo, faulty), width, warn)
@@ -171,7 +190,7 @@ def _terms(gear: Gear, geo: _LoadGeometry, sections, width, warn: bool):
     return out
 
 
-def _contact_window(pair: GearPair, which: str) -> tuple[float, float]:
+def _face_overlap(pair: GearPair, which: str) -> tuple[float, float]:
     """The part of ``which`` gear's face that meets the mate: the faces are centred."""
     own = getattr(pair, which).face_width
     common = min(pair.pinion.face_width, pair.gear.face_width)
@@ -201,6 +220,29 @@ def pair_stiffness(
     tooth, whatever their tooth index. With ``terms=True`` also returns the compliance terms
     [m/N]: a mapping with ``"hertz"`` and ``"pinion_<term>"`` / ``"gear_<term>"`` for each of
     :data:`TERMS`.
+
+    Parameters
+    ----------
+    pair : GearPair
+        The gear pair.
+    s : float or array_like
+        Positions on the path of contact, along the line of action from T1 [m], in
+        ``[pair.s_start, pair.s_end]``.
+    faults : sequence of ToothFault
+        Faults on the pair's teeth (their ``tooth`` is not used).
+    order : int
+        Gauss-Legendre order on each part of the profile.
+    terms : bool
+        Also return the compliance terms.
+    warn : bool
+        Warn where a fitted formula is used outside its fitted range.
+
+    Returns
+    -------
+    stiffness : ndarray
+        The pair's stiffness [N/m], of the shape of ``s``.
+    parts : dict of str to ndarray
+        With ``terms=True`` only: the compliance terms [m/N].
     """
     s = np.asarray(s, dtype=float)
     tol = 1e-9 * pair.base_pitch
@@ -219,15 +261,17 @@ def pair_stiffness(
     for which in ("pinion", "gear"):
         gear = getattr(pair, which)
         r = pair.pinion_radius(s) if which == "pinion" else pair.gear_radius(s)
-        window = _contact_window(pair, which)
+        overlap = _face_overlap(pair, which)
         ft = (
-            FaultyTooth.build(prims[which], gear.face_width, window=window)
+            FaultyTooth.build(prims[which], gear.face_width, face_overlap=overlap)
             if prims[which]
             else None
         )
-        comp[which] = tooth_compliance(gear, r, order=order, warn=warn, faulty=ft, window=window)
+        comp[which] = tooth_compliance(
+            gear, r, order=order, warn=warn, faulty=ft, face_overlap=overlap
+        )
         width[which] = (
-            np.full(s.shape, window[1] - window[0])
+            np.full(s.shape, overlap[1] - overlap[0])
             if ft is None
             else ft.contact_width(gear.roll_parameter(r))
         )
@@ -281,6 +325,10 @@ class MeshStiffness:
     single_pair : dict
         One healthy tooth pair along the path of contact: ``"s"`` [m], ``"stiffness"`` [N/m], and
         the compliance terms [m/N].
+    revolutions : int
+        Pinion revolutions covered.
+    faults : tuple of ToothFault
+        The faults included (empty for the healthy pair).
     """
 
     angle: np.ndarray
@@ -310,8 +358,17 @@ class MeshStiffness:
             "points": int(k.size),
         }
 
-    def window(self, gear: str = "pinion", tooth: int = 0) -> np.ndarray:
-        """Boolean mask of the angles at which ``tooth`` of ``gear`` is in contact."""
+    def contact_interval(self, gear: str = "pinion", tooth: int = 0) -> np.ndarray:
+        """Boolean mask of the angles at which ``tooth`` of ``gear`` is in contact: its contact
+        interval in each mesh cycle of the revolutions computed.
+
+        Parameters
+        ----------
+        gear : {"pinion", "gear"}
+            The gear the tooth belongs to.
+        tooth : int
+            The tooth's index on that gear.
+        """
         c = self.contact
         if gear == "pinion":
             check_integer("tooth", tooth, 0, self.pair.pinion.teeth - 1)
@@ -321,13 +378,31 @@ class MeshStiffness:
         check_integer("tooth", tooth, 0, self.pair.gear.teeth - 1)
         return np.any(c.gear_tooth == tooth, axis=1)
 
-    def window_summary(self, healthy: MeshStiffness, gear: str = "pinion", tooth: int = 0) -> dict:
-        """Minimum and mean stiffness [N/m] over a tooth's mesh window, against ``healthy``.
+    def contact_interval_summary(
+        self, healthy: MeshStiffness, gear: str = "pinion", tooth: int = 0
+    ) -> dict:
+        """Minimum and mean stiffness [N/m] over a tooth's contact interval, against ``healthy``.
 
         ``healthy`` must cover the same angles (same ``points_per_mesh``; it is tiled over this
         result's revolutions if it has fewer).
+
+        Parameters
+        ----------
+        healthy : MeshStiffness
+            The healthy pair's mesh stiffness on the same angle grid.
+        gear : {"pinion", "gear"}
+            The gear the tooth belongs to.
+        tooth : int
+            The tooth's index on that gear; it must mesh within the revolutions computed.
+
+        Returns
+        -------
+        dict of str to float
+            ``"min"`` and ``"mean"`` [N/m] over the contact interval, ``"healthy_min"`` and
+            ``"healthy_mean"`` [N/m], and the relative changes ``"min_change"`` and
+            ``"mean_change"``.
         """
-        mask = self.window(gear, tooth)
+        mask = self.contact_interval(gear, tooth)
         if not mask.any():
             raise ParameterError(
                 "tooth",
@@ -354,8 +429,51 @@ class MeshStiffness:
             "mean_change": float(k.mean() / kh.mean() - 1),
         }
 
+    def window(self, gear: str = "pinion", tooth: int = 0) -> np.ndarray:
+        """Deprecated name of :meth:`contact_interval` ("window" is kept for signal windows).
+
+        Parameters
+        ----------
+        gear : {"pinion", "gear"}
+            The gear the tooth belongs to.
+        tooth : int
+            The tooth's index on that gear.
+        """
+        warnings.warn(
+            "MeshStiffness.window is deprecated: use MeshStiffness.contact_interval",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.contact_interval(gear, tooth)
+
+    def window_summary(self, healthy: MeshStiffness, gear: str = "pinion", tooth: int = 0) -> dict:
+        """Deprecated name of :meth:`contact_interval_summary`.
+
+        Parameters
+        ----------
+        healthy : MeshStiffness
+            The healthy pair's mesh stiffness on the same angle grid.
+        gear : {"pinion", "gear"}
+            The gear the tooth belongs to.
+        tooth : int
+            The tooth's index on that gear.
+        """
+        warnings.warn(
+            "MeshStiffness.window_summary is deprecated: use "
+            "MeshStiffness.contact_interval_summary",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.contact_interval_summary(healthy, gear, tooth)
+
     def interpolate(self, angle):
-        """Mesh stiffness [N/m] at pinion angles ``angle`` [rad] (periodic, piecewise linear)."""
+        """Mesh stiffness [N/m] at pinion angles ``angle`` [rad] (periodic, piecewise linear).
+
+        Parameters
+        ----------
+        angle : float or array_like
+            Pinion angles [rad], any number of turns (periodic over ``revolutions`` turns).
+        """
         period = 2 * math.pi * self.revolutions
         a = np.mod(np.asarray(angle, dtype=float), period)
         return np.interp(a, self.angle, self.stiffness, period=period)
@@ -412,8 +530,22 @@ class MeshStiffness:
         )
 
     def plot(self, ax=None, **kwargs):
-        """Plot k_m against the pinion angle; see :func:`gearvib.plotting.plot_mesh_stiffness`."""
-        from ..plotting import plot_mesh_stiffness
+        """Plot k_m against the pinion angle; see :func:`gearvib.plotting.plot_mesh_stiffness`.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or None
+            The axes to draw on (``None``: a new figure, not registered with pyplot).
+        **kwargs
+            Passed to :func:`~gearvib.plotting.plot_mesh_stiffness` (``others``, ``labels``,
+            ``per_pair``, ``mesh_periods``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The new figure, or the one holding ``ax``; nothing is written (``fig.savefig``).
+        """
+        from ..plotting.stiffness import plot_mesh_stiffness
 
         return plot_mesh_stiffness(self, ax=ax, **kwargs)
 
@@ -507,13 +639,13 @@ def _faulty_pairs(pair, faults, s_grid, contact, grid_index, parts, order):
     for which in ("pinion", "gear"):
         gear = getattr(pair, which)
         rows_c = [sum(parts[f"{which}_{t}"] for t in TERMS)]
-        window = _contact_window(pair, which)
-        rows_w = [np.full(s_grid.shape, window[1] - window[0])]
+        overlap = _face_overlap(pair, which)
+        rows_w = [np.full(s_grid.shape, overlap[1] - overlap[0])]
         row_of = np.zeros(gear.teeth, dtype=np.int64)
         for (w, tooth), prims in by_tooth.items():
             if w != which:
                 continue
-            ft = FaultyTooth.build(prims, gear.face_width, window=window)
+            ft = FaultyTooth.build(prims, gear.face_width, face_overlap=overlap)
             geo = _load_geometry(gear, radius[which], order, ft.quadrature_breaks(gear))
             width = ft.contact_width(geo.t_c)
             terms = _terms(gear, geo, _sections(gear, geo, ft), width, False)

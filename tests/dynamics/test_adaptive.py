@@ -2,9 +2,10 @@
 
 Both integrate the same model (same mesh terms, friction, rigid-body pinning): DOP853 with
 rtol = 1e-10 and atol = rtol x the typical size of each state component, restarted at every
-stiffness jump and table node. The reference pair, healthy and with the reference study's
-1.5 mm root crack at 45 degrees on pinion tooth 0, at 1800 rpm and 20 N m (its section 3).
-Acceptance: the DTE agrees to 1e-3 of its peak-to-peak value (the issue's accuracy target).
+stiffness jump and table node (:func:`gearvib.dynamics.solve_adaptive`). The study's pair
+(*Modeling and Fault Analysis of Spur Gear Dynamics*, section 3), healthy and with its 1.5 mm
+root crack at 45 degrees on pinion tooth 0, at 1800 rpm and 20 N m. Acceptance: the DTE agrees
+to 1e-3 of its peak-to-peak value.
 Regenerate nothing: both sides are computed here.
 """
 
@@ -16,13 +17,11 @@ import numpy as np
 import pytest
 
 import gearvib as gv
-from gearvib.dynamics import simulate
-from gearvib.dynamics.integrate import solve_ivp_reference
+from gearvib.dynamics import simulate, solve_adaptive
 
 
 @pytest.fixture(scope="module")
-def meshes():
-    pair = gv.examples.reference_pair()
+def meshes(pair):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ms = gv.mesh_stiffness(pair)
@@ -31,10 +30,10 @@ def meshes():
 
 
 def _compare(pair, ms, duration, **kw):
-    # point samples: the first one is the state the reference starts from
+    # point samples: the first one is the state the adaptive solver starts from
     r = simulate(pair, mesh=ms, duration=duration, antialias=False, **kw)
     x0 = np.concatenate([r.displacement[0], r.velocity[0]])
-    q, v, _ = solve_ivp_reference(r.model, x0, duration, r.fs, method="DOP853", rtol=1e-10)
+    q, v, _ = solve_adaptive(r.model, x0, duration, r.fs, method="DOP853", rtol=1e-10)
     rb1, rb2 = pair.pinion.base_radius, pair.gear.base_radius
     dte = rb1 * q[:, 2] - rb2 * q[:, 5]
     p2p = np.ptp(dte)

@@ -36,7 +36,7 @@ def test_fault_speed_torque_zarr(tmp_path, cli):
         "20kHz",
         "--format",
         "zarr",
-        "--signal",
+        "--channel",
         "acc_y_p",
         "--json",
         "--no-plot",
@@ -72,7 +72,7 @@ def test_config_simulation_section(tmp_path, cli):
         (["--duration", "0.01s"], "duration"),
         (["--step", "1e-4s"], "step"),
         (["--fault", "nosuchfault"], "--fault"),
-        (["--signal", "nosuch", "--duration", "0.04s"], "signal"),
+        (["--channel", "nosuch", "--duration", "0.04s"], "--channel = 'nosuch'"),
         (["--format", "hdf9"], "--format"),
         (["--oversample", "3"], "oversample"),
         (["--oversample", "abc"], "--oversample = 'abc'"),
@@ -118,7 +118,9 @@ def test_a_bare_speed_is_rpm(cli, tmp_path):
         ("friction = 0.9", "c.toml: simulation.friction = 0.9"),
         ("support_stiffness = -1", "c.toml: simulation.support_stiffness = -1.0"),
         ("housing = {mass = -1}", "c.toml: simulation.housing.mass"),
-        ('signal = "nosuch"\nduration = "0.05s"', "c.toml: simulation.signal = 'nosuch'"),
+        ('channel = "nosuch"\nduration = "0.05s"', "c.toml: simulation.channel = 'nosuch'"),
+        ("housing = {mass = 5, colour = 1}", "c.toml: simulation.housing.colour = 1"),
+        ('support_damping = "abc"', "c.toml: simulation.support_damping = 'abc'"),
         ("oversample = 5", "c.toml: simulation.oversample = 5"),
     ],
 )
@@ -140,3 +142,29 @@ def test_infinite_backlash_and_a_flag_over_the_config(tmp_path, cli):
     cfg.write_text('[simulation]\nspeed = "-5rpm"\n')
     code, _, err = cli("simulate", "--config", str(cfg), "--speed", "-7rpm", "-o", str(tmp_path))
     assert code == 2 and "--speed = -7.0" in err  # the flag's value is the one refused
+
+
+def test_the_deprecated_signal_key_still_names_the_channel(tmp_path, cli):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[simulation]\nsignal = "mesh_force"\nduration = "0.05s"\n')
+    code, out, err = cli("simulate", "-c", str(cfg), "--json", "--no-plot", "-o", str(tmp_path))
+    assert code == 0, err
+    assert json.loads(out)["channel"] == "mesh_force"
+    assert "c.toml: [simulation] signal is deprecated: write channel = 'mesh_force'" in err
+
+
+def test_an_output_folder_that_is_a_file_is_refused(tmp_path, cli):
+    (tmp_path / "taken").write_text("")
+    code, _, err = cli("simulate", "--duration", "0.05s", "-o", str(tmp_path / "taken"))
+    assert code == 2 and "--out" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_signal_key_of_a_config_is_deprecated():
+    from gearvib.config import parse_config
+    from gearvib.errors import ParameterError
+
+    with pytest.warns(DeprecationWarning, match="write channel = 'acc_y_p'"):
+        cfg = parse_config({"simulation": {"signal": "acc_y_p"}})
+    assert cfg.simulation.channel == "acc_y_p"
+    with pytest.raises(ParameterError, match="channel only"):
+        parse_config({"simulation": {"signal": "acc_y_p", "channel": "dte"}})

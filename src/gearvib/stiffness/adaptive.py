@@ -1,4 +1,4 @@
-"""A slow reference implementation of the tooth integrals, by adaptive quadrature.
+"""The tooth integrals by adaptive quadrature: a slow, independent cross-check of :mod:`.mesh`.
 
 ``gearvib.stiffness.mesh`` integrates with fixed-order Gauss-Legendre rules, vectorised over all
 contact positions. This module computes the same bending, shear and axial integrals of one

@@ -1,86 +1,109 @@
-"""Figures of a gear-signal analysis (matplotlib, Agg backend; files only, never a window)."""
+"""Figures of a gear-signal analysis: the raw signal, the averaged revolution, the residual and
+difference signals, and the spectra with their sidebands.
+
+:meth:`gearvib.signal.GearAnalysis.plot` delegates here. The analysis is taken duck-typed
+(anything with the attributes used); this module imports neither it nor matplotlib until a
+function runs.
+"""
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .signal.analysis import GearAnalysis
+from ..errors import ParameterError
 
-__all__ = ["plot_analysis"]
+__all__ = ["ANALYSIS_FIGURES", "plot_analysis"]
 
-
-def _pyplot() -> Any:
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _figure(nrows: int = 1, height: float = 3.2) -> Any:
-    plt = _pyplot()
-    fig, axes = plt.subplots(nrows, 1, figsize=(9, height * nrows), squeeze=False)
-    return plt, fig, axes[:, 0]
+#: The figures of :func:`plot_analysis`, by ``kind``: panels (rows, columns) and size [in].
+_LAYOUT = {
+    "raw": ((1, 1), (9.0, 3.2)),
+    "tsa": ((1, 1), (9.0, 3.2)),
+    "residual": ((2, 1), (9.0, 5.2)),
+    "spectrum": ((2, 2), (13.0, 7.5)),
+}
+#: The kinds of figure :func:`plot_analysis` draws (the CLI writes one file of each).
+ANALYSIS_FIGURES: tuple[str, ...] = tuple(_LAYOUT)
 
 
 def plot_analysis(
-    result: GearAnalysis, out_dir: str | Path, *, stem: str = "analysis", dpi: int = 110
-) -> list[Path]:
-    """Write four PNG figures of an analysis to ``out_dir``; return their paths.
+    result: Any, kind: str = "spectrum", *, axes: Any = None, unit: str | None = None
+) -> Any:
+    """One figure of an analysis.
 
-    ``<stem>_raw.png`` (the first revolutions of the raw signal), ``<stem>_tsa.png`` (averaged
-    revolution with its regular signal), ``<stem>_residual.png`` (residual and difference
-    signals), ``<stem>_spectrum.png`` (raw spectrum and TSA order spectrum, each over the mesh
-    harmonics and zoomed on the first one, every mesh harmonic and sideband labelled).
+    ``kind`` is one of :data:`ANALYSIS_FIGURES`: ``"raw"`` (the first five revolutions of the raw
+    signal against time [s]), ``"tsa"`` (the averaged revolution and its regular signal against
+    the shaft angle [deg]), ``"residual"`` (the residual and difference signals, two panels),
+    ``"spectrum"`` (four panels: the raw spectrum [Hz] and the TSA order spectrum, each over the
+    mesh harmonics and zoomed on the first one, every mesh harmonic and sideband labelled).
+
+    Parameters
+    ----------
+    result : GearAnalysis
+        What :func:`gearvib.signal.analyze_signal` returned.
+    kind : str
+        Which figure: ``"raw"``, ``"tsa"``, ``"residual"`` or ``"spectrum"``.
+    axes : matplotlib Axes or sequence of Axes, optional
+        Where to draw: one Axes for ``"raw"`` and ``"tsa"``, two (top, bottom) for
+        ``"residual"``, four (2 x 2, row by row) for ``"spectrum"`` (default: a new figure).
+    unit : str, optional
+        The signal's unit, for the axis labels (``"m/s^2"``, ``"g"``; default: "signal unit").
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The new figure, or the one holding ``axes``.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths: list[Path] = []
-    tsa = result.tsa
-    fr = result.shaft_hz
+    from ._figure import axes_grid, figure_of, new_figure
 
-    plt, fig, (ax,) = _figure()
-    n = min(result.signal.size, int(round(5 * result.fs / fr)))
+    if not isinstance(kind, str) or kind not in _LAYOUT:
+        raise ParameterError("kind", kind, "one of " + ", ".join(map(repr, ANALYSIS_FIGURES)))
+    if unit is not None and not isinstance(unit, str):
+        raise ParameterError("unit", unit, "a string (the signal's unit) or None")
+    shape, size = _LAYOUT[kind]
+    if axes is None:
+        axes = new_figure(*size, layout="tight").subplots(*shape, squeeze=False)
+    grid = axes_grid(axes, shape)
+    u = f"[{unit}]" if unit else "[signal unit]"
+    _DRAW[kind](result, grid, u)
+    return figure_of(grid[0, 0])
+
+
+def _raw(result: Any, grid: Any, u: str) -> None:
+    ax = grid[0, 0]
+    n = min(result.signal.size, int(round(5 * result.fs / result.shaft_hz)))
     ax.plot(np.arange(n) / result.fs, result.signal[:n], lw=0.6)
-    ax.set(xlabel="time [s]", ylabel="signal", title="Raw signal (first 5 revolutions)")
-    paths.append(out / f"{stem}_raw.png")
-    fig.tight_layout()
-    fig.savefig(paths[-1], dpi=dpi)
-    plt.close(fig)
+    ax.set(xlabel="time [s]", ylabel=f"signal {u}", title="Raw signal (first 5 revolutions)")
 
-    plt, fig, (ax,) = _figure()
+
+def _tsa(result: Any, grid: Any, u: str) -> None:
+    ax = grid[0, 0]
+    tsa = result.tsa
     deg = np.degrees(tsa.angle)
     ax.plot(deg, tsa.average, lw=0.8, label=f"TSA ({tsa.n_revolutions} revolutions)")
     ax.plot(deg, result.regular, lw=0.8, alpha=0.8, label="regular (mesh harmonics)")
     ax.set(
         xlabel="shaft angle [deg]",
-        ylabel="signal",
+        ylabel=f"signal {u}",
         xlim=(0, 360),
-        title=f"Averaged revolution, {fr:.4g} Hz shaft ({tsa.source})",
+        title=f"Averaged revolution, {result.shaft_hz:.4g} Hz shaft ({tsa.source})",
     )
     ax.legend(loc="upper right", fontsize=8)
-    paths.append(out / f"{stem}_tsa.png")
-    fig.tight_layout()
-    fig.savefig(paths[-1], dpi=dpi)
-    plt.close(fig)
 
-    plt, fig, axes = _figure(2, 2.6)
-    axes[0].plot(deg, result.residual, lw=0.7)
-    axes[0].set(ylabel="residual", xlim=(0, 360), title="Residual and difference signals")
-    axes[1].plot(deg, result.difference, lw=0.7, color="C3")
-    axes[1].set(xlabel="shaft angle [deg]", ylabel="difference", xlim=(0, 360))
-    paths.append(out / f"{stem}_residual.png")
-    fig.tight_layout()
-    fig.savefig(paths[-1], dpi=dpi)
-    plt.close(fig)
 
-    paths.append(_spectrum_figure(result, out / f"{stem}_spectrum.png", dpi))
-    return paths
+def _residual(result: Any, grid: Any, u: str) -> None:
+    top, bottom = grid[:, 0]
+    deg = np.degrees(result.tsa.angle)
+    top.plot(deg, result.residual, lw=0.7)
+    top.set(
+        xlabel="shaft angle [deg]",
+        ylabel=f"residual {u}",
+        xlim=(0, 360),
+        title="Residual and difference signals",
+    )
+    bottom.plot(deg, result.difference, lw=0.7, color="C3")
+    bottom.set(xlabel="shaft angle [deg]", ylabel=f"difference {u}", xlim=(0, 360))
 
 
 def _log_limits(ax: Any, values: np.ndarray, decades: float = 4.0) -> None:
@@ -106,16 +129,14 @@ def _label(ax: Any, x: float, y: float, text: str, color: str, *, size: int = 8)
     )
 
 
-def _spectrum_figure(result: GearAnalysis, path: Path, dpi: int) -> Path:
+def _spectra(result: Any, axes: Any, u: str) -> None:
     """Raw spectrum and TSA order spectrum, each over three mesh harmonics and zoomed on the
     first one, with every mesh harmonic and every sideband of the sideband table labelled."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(2, 2, figsize=(13, 7.5))
     fr, fm, z = result.shaft_hz, result.mesh_hz, result.teeth
     table = result.sidebands
     n_side = int(table["sideband"].abs().max()) if len(table) else 1
     n_harm = int(table["harmonic"].max()) if len(table) else 1
-    unit = "Hz"
+    f_unit = "Hz"
 
     # raw spectrum, 0 .. (n_harm + 0.5) f_m
     f, a = result.frequency, result.spectrum
@@ -129,9 +150,9 @@ def _spectrum_figure(result: GearAnalysis, path: Path, dpi: int) -> Path:
             ax.axvline(k * fm, color="C1", lw=0.6, ls="--", zorder=0)
             _label(ax, k * fm, float(a[max(i - 2, 0) : i + 3].max()), f"{k} f_m", "C1", size=9)
     ax.set(
-        xlabel=f"frequency [{unit}]",
-        ylabel="amplitude",
-        title=f"Raw spectrum (Hann): f_m = {fm:.5g} {unit}, f_r = {fr:.5g} {unit}",
+        xlabel=f"frequency [{f_unit}]",
+        ylabel=f"amplitude {u}",
+        title=f"Raw spectrum (Hann): f_m = {fm:.5g} {f_unit}, f_r = {fr:.5g} {f_unit}",
     )
 
     # raw spectrum, zoom on f_m +- (n_side + 1.5) f_r
@@ -149,8 +170,8 @@ def _spectrum_figure(result: GearAnalysis, path: Path, dpi: int) -> Path:
         ax.axvline(pos, color=color, lw=0.6, ls="--" if n == 0 else ":", zorder=0)
         _label(ax, pos, peak, "f_m" if n == 0 else f"{n:+d} f_r", color)
     ax.set(
-        xlabel=f"frequency [{unit}]",
-        ylabel="amplitude",
+        xlabel=f"frequency [{f_unit}]",
+        ylabel=f"amplitude {u}",
         xlim=(fm - half, fm + half),
         title="Raw spectrum about 1 x f_m: sidebands f_m + n f_r",
     )
@@ -167,8 +188,8 @@ def _spectrum_figure(result: GearAnalysis, path: Path, dpi: int) -> Path:
             ax.vlines(k * z, bottom, max(oa[k * z], bottom), lw=1.6, color="C1")
             _label(ax, k * z, float(oa[k * z]), f"{k}z = {k * z}", "C1", size=9)
     ax.set(
-        xlabel="shaft order",
-        ylabel="amplitude",
+        xlabel="shaft order [-]",
+        ylabel=f"amplitude {u}",
         title=f"TSA order spectrum ({result.tsa.n_revolutions} revolutions), z = {z}",
     )
 
@@ -187,12 +208,11 @@ def _spectrum_figure(result: GearAnalysis, path: Path, dpi: int) -> Path:
         text = f"z\n{amp:.3g}" if n == 0 else f"z{n:+d}\n{row.level_db:.1f} dB"
         _label(ax, o, amp, text, color, size=7)
     ax.set(
-        xlabel="shaft order",
-        ylabel="amplitude",
+        xlabel="shaft order [-]",
+        ylabel=f"amplitude {u}",
         xlim=(lo - 0.7, hi + 0.7),
         title="Sidebands z + n (dB re the mesh order's amplitude)",
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+
+
+_DRAW = {"raw": _raw, "tsa": _tsa, "residual": _residual, "spectrum": _spectra}

@@ -1,21 +1,30 @@
-"""Figures of simulated responses (matplotlib); :meth:`gearvib.response.Response.plot` delegates here."""
+"""Figures of the dynamics: a simulated response's time signal and spectrum, and the model's
+coordinates and signs.
+
+:meth:`gearvib.Response.plot` delegates here. The results are taken duck-typed (anything with the
+attributes used); this module imports neither them nor matplotlib until a function runs.
+"""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+
+from ..errors import check_integer, check_range
 
 __all__ = ["plot_response", "plot_model"]
 
 
 def plot_response(
-    resp,
+    resp: Any,
     channel: str = "dte",
     *,
     revolutions: float = 2.0,
     fmax: float | None = None,
     harmonics: int = 6,
-    axes=None,
-):
+    axes: Any = None,
+) -> Any:
     """Time response (first ``revolutions`` pinion turns) and amplitude spectrum of a channel.
 
     Parameters
@@ -25,23 +34,29 @@ def plot_response(
     channel : str
         A name accepted by :meth:`Response.channel` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...).
     revolutions : float
-        Pinion revolutions shown in the time panel.
+        Pinion revolutions shown in the time panel (> 0).
     fmax : float, optional
         Upper frequency of the spectrum [Hz] (default: ``harmonics + 0.5`` mesh harmonics).
     harmonics : int
-        Mesh harmonics marked on the spectrum.
+        Mesh harmonics marked on the spectrum (>= 1).
     axes : pair of matplotlib Axes, optional
-        Where to draw (default: a new figure with two panels).
+        Where to draw: the time panel, then the spectrum (default: a new figure with two
+        panels, one above the other).
 
     Returns
     -------
-    ndarray of Axes
+    matplotlib.figure.Figure
+        The new figure, or the one holding ``axes``.
     """
-    import matplotlib.pyplot as plt
+    from ._figure import axes_grid, figure_of, new_figure
 
+    revolutions = check_range("revolutions", revolutions, 0.0)
+    harmonics = check_integer("harmonics", harmonics, 1)
+    if fmax is not None:
+        fmax = check_range("fmax", fmax, 0.0, unit="Hz")
     if axes is None:
-        _, axes = plt.subplots(2, 1, figsize=(8, 6), layout="constrained")
-    ax_t, ax_f = axes
+        axes = new_figure(8, 6).subplots(2, 1)
+    ax_t, ax_f = axes_grid(axes, (2, 1)).ravel()
     x = resp.channel(channel)
     unit = resp.unit(channel)
     fr = resp.metadata.get("shaft_frequency", 1.0)
@@ -71,7 +86,7 @@ def plot_response(
         + (f", {meta['faults']}" if meta.get("faults") else ", healthy"),
         fontsize=9,
     )
-    return np.asarray(axes)
+    return figure_of(ax_t)
 
 
 def _zigzag(ax, p0, p1, *, turns: int = 5, width: float = 1.6, **kw):
@@ -91,7 +106,7 @@ def _zigzag(ax, p0, p1, *, turns: int = 5, width: float = 1.6, **kw):
     return ax.plot(xy[:, 0], xy[:, 1], lw=0.9, **kw)[0]
 
 
-def plot_model(pair=None, ax=None, *, contact: float = 0.8):
+def plot_model(pair: Any = None, ax: Any = None, *, contact: float = 0.8) -> Any:
     """Draw the gear-pair model's coordinates and signs (the convention of
     :mod:`gearvib.dynamics.model`), to scale for ``pair``.
 
@@ -106,23 +121,25 @@ def plot_model(pair=None, ax=None, *, contact: float = 0.8):
     Parameters
     ----------
     pair : GearPair, optional
-        Default :func:`gearvib.examples.reference_pair`.
+        The pair to draw (default: :func:`gearvib.examples.reference_pair`).
     ax : matplotlib Axes, optional
+        Where to draw (default: a new figure sized to the drawing).
     contact : float
-        Where the drawn contact point lies on the path of contact, in [0, 1].
+        Where the drawn contact point lies on the path of contact, as a fraction of its length
+        from its start, in [0, 1].
 
     Returns
     -------
-    matplotlib Axes
-        Lengths in mm; the path of contact is the line with gid ``"path-of-contact"``.
+    matplotlib.figure.Figure
+        The new figure (the drawing is its one Axes, ``fig.axes[0]``), or the one holding
+        ``ax``. Lengths in mm; the path of contact is the line with gid ``"path-of-contact"``.
     """
-    import matplotlib.pyplot as plt
     from matplotlib.patches import Circle, FancyArrowPatch
 
-    from .errors import check_range
+    from ._figure import figure_of, new_figure
 
     if pair is None:
-        from .examples import reference_pair
+        from ..examples import reference_pair
 
         pair = reference_pair()
     contact = check_range("contact", contact, 0.0, 1.0, low_inclusive=True, high_inclusive=True)
@@ -139,7 +156,7 @@ def plot_model(pair=None, ax=None, *, contact: float = 0.8):
     lim_y = (min(-tp, o2[1] - tg) - 0.3 * u, o2[1] + tg + 0.3 * u)
     if ax is None:
         aspect = (lim_y[1] - lim_y[0]) / (lim_x[1] - lim_x[0])
-        _, ax = plt.subplots(figsize=(8.0, 8.0 * aspect + 0.6), layout="constrained")
+        ax = new_figure(8.0, 8.0 * aspect + 0.6).subplots()
 
     def arrow(p0, p1, colour, **kw):
         ax.add_patch(
@@ -215,4 +232,4 @@ def plot_model(pair=None, ax=None, *, contact: float = 0.8):
         "(pinion blue, gear orange; base, pitch and tip circles)",
         fontsize=9,
     )
-    return ax
+    return figure_of(ax)

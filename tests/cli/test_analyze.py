@@ -59,7 +59,7 @@ def test_json_with_tacho_matches_api(cli, tmp_path, rig_file):
     api = gv.indicators(sig.channel("acc"), sig.fs, teeth=23, pulse_times=pulses)
     for k, v in api.items():
         assert summary["indicators"][k] == pytest.approx(v, rel=1e-9)
-    assert summary["sidebands"]["reference"].startswith("dB re")
+    assert summary["sidebands"]["relative_to"].startswith("dB re")
     assert summary["figures"] == []
 
 

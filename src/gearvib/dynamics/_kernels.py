@@ -1,0 +1,728 @@
+r"""Every compiled (numba) function of the dynamics, apart from the Python that drives them.
+
+The model's arrays travel to the kernels as one :class:`KernelArgs` named tuple (numba compiles
+and caches it), built by :func:`gearvib.dynamics.integrate.kernel_args`.
+
+========================== ===============================================================
+function                   what it computes
+========================== ===============================================================
+:func:`mesh_eval`          k_m and the friction weights at an offset of a mesh period
+:func:`ste`                the static transmission error and its rate
+:func:`contact_force`      the contact law: the mesh force from the deflection (one place)
+:func:`accel`              the equations of motion: accelerations from the state
+:func:`derivative`         the same as a right-hand side, for an adaptive solver
+:func:`kernel`             RK4 over mesh periods with dense output (every model)
+:func:`step_maps_kernel`   the affine maps of the RK4 steps of the linear model
+:func:`kernel_linear`      RK4 with those maps: a matrix-vector product a step
+:func:`triangle_averages`, :func:`halfband`, :func:`symmetric_fir`
+                           the anti-aliased recording's filter loops
+========================== ===============================================================
+
+The equations, signs and friction model are documented in :mod:`gearvib.dynamics.model`, the
+step grid in :mod:`gearvib.dynamics.integrate` and the recording in
+:mod:`gearvib.dynamics.recording`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+__all__ = [
+    "MeshArgs",
+    "KernelArgs",
+    "StepMaps",
+    "mesh_eval",
+    "mesh_eval_many",
+    "ste",
+    "contact_force",
+    "contact_force_many",
+    "accel",
+    "derivative",
+    "kernel",
+    "step_maps_kernel",
+    "kernel_linear",
+    "triangle_averages",
+    "symmetric_fir",
+    "halfband",
+]
+
+#: ``KernelArgs.backlash`` of the linear mesh (no contact loss).
+LINEAR = -1.0
+#: ``KernelArgs.backlash`` standing for an infinite backlash (no back flank within reach).
+NO_BACK_FLANK = 1e300
+
+
+class MeshArgs(NamedTuple):
+    """The mesh as the kernels take it: each pair's stiffness over its contact interval and the
+    geometry of the path of contact (SI units; :meth:`gearvib.dynamics.mesh.GearMesh.kernel_args`)."""
+
+    #: stiffness [N/m] of each occurrence of a pair over its contact interval, on the table nodes
+    contact_stiffness: np.ndarray
+    #: index of the last node of a contact interval
+    last_node: int
+    #: node spacing [rad]
+    delta: float
+    #: pinion angle from a pair's entry to its exit [rad]
+    exit_angle: float
+    #: pinion angle of one mesh period [rad]
+    mesh_angle: float
+    #: distance along the line of action of the contact's start and of the pitch point [m]
+    s_start: float
+    s_pitch: float
+    #: pinion base radius [m]
+    rbp: float
+    #: length of the line of action between the base-circle tangency points [m]
+    line_length: float
+
+
+class KernelArgs(NamedTuple):
+    """The model as the kernels take it (SI units; see :func:`~.integrate.kernel_args`)."""
+
+    #: inverse of the diagonal mass matrix [1/kg, 1/(kg m^2)]
+    minv: np.ndarray
+    #: constant stiffness K as (row, column, value) [N/m]
+    k_rows: np.ndarray
+    k_cols: np.ndarray
+    k_vals: np.ndarray
+    #: constant damping C as (row, column, value) [N s/m]
+    c_rows: np.ndarray
+    c_cols: np.ndarray
+    c_vals: np.ndarray
+    #: constant generalised forces [N, N m]
+    force: np.ndarray
+    #: indices of x_p, y_p, theta_p, x_g, y_g, theta_g among the DOFs
+    mesh_index: np.ndarray
+    #: base radii [m]
+    rbp: float
+    rbg: float
+    #: friction coefficient
+    friction: float
+    #: mesh damping c_m [N s/m]
+    damping: float
+    #: backlash [m], :data:`LINEAR` or :data:`NO_BACK_FLANK`
+    backlash: float
+    #: the mesh's contact intervals and geometry
+    mesh: MeshArgs
+    #: static transmission error: amplitudes [m], mesh-harmonic orders, phases [rad]
+    ste_amplitude: np.ndarray
+    ste_order: np.ndarray
+    ste_phase: np.ndarray
+    #: pinion teeth z1
+    teeth: float
+    #: pinion speed [rad/s]
+    omega: float
+    #: rigid-body mode phi_r and the drive's unit response minv e_d / (phi_r . e_d)
+    rigid_mode: np.ndarray
+    rigid_drive: np.ndarray
+    #: whether the model has a rigid-body mode held by the drive
+    rigid: bool
+
+
+class StepMaps(NamedTuple):
+    """The affine maps of every RK4 step of each distinct mesh period of a linear model.
+
+    A mesh period's steps depend only on the rows of the stiffness table of the pairs in
+    contact during it; mesh periods with the same rows (all of them for a healthy pair; all but
+    the few that a fault's tooth takes part in otherwise) share one set of maps. Integrating
+    with the maps takes one (2n x 2n) matrix-vector product a step instead of four evaluations
+    of the equations of motion, and gives the same steps (:func:`step_maps_kernel`). Built by
+    :func:`gearvib.dynamics.integrate.step_maps`.
+    """
+
+    #: class of each mesh period of the stiffness period
+    cls: np.ndarray
+    #: per class and step: P^T (x' = P x + r)
+    pt: np.ndarray
+    #: per class and step: r
+    r: np.ndarray
+    #: per class and step: the start acceleration map and its constant
+    at0: np.ndarray
+    c0: np.ndarray
+    #: per class and step: the end acceleration map and its constant
+    ate: np.ndarray
+    ce: np.ndarray
+    #: rigid-body coordinate rho . q and its mode (rho . urho = 1); zeros without one
+    rho: np.ndarray
+    urho: np.ndarray
+
+    @property
+    def classes(self) -> int:
+        """Number of distinct mesh periods."""
+        return int(self.pt.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the maps [bytes]."""
+        return sum(a.nbytes for a in (self.pt, self.r, self.at0, self.c0, self.ate, self.ce))
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def mesh_eval(g, mcm, phi, side):
+    """k_m and the friction weights of mesh ``g`` (:class:`MeshArgs`) at offset ``phi`` [rad] of
+    mesh period ``mcm`` (``side``
+    -1 the left limit at a jump, +1 the right, 0 neither): ``(k, A, B_p, B_g)``.
+
+    The pairs in contact in a mesh period are those that entered ``d`` mesh periods before it,
+    ``d * mesh_angle <= local angle < exit_angle``."""
+    w = g.contact_stiffness
+    nocc = w.shape[0]
+    m_last = g.last_node
+    delta = g.delta
+    mesh = g.mesh_angle
+    exit_angle = g.exit_angle
+    eps = 1e-9 * delta * side
+    k = 0.0
+    fa = 0.0
+    bp = 0.0
+    bg = 0.0
+    dmax = int(exit_angle / mesh) + 1
+    for d in range(dmax + 1):
+        local = d * mesh + phi + eps
+        if local < 0.0 or local >= exit_angle:
+            continue
+        n = (mcm - d) % nocc
+        x = local / delta
+        m = int(x)
+        if m >= m_last:
+            m = m_last - 1
+        fr = x - m
+        kj = w[n, m] + fr * (w[n, m + 1] - w[n, m])
+        s = g.s_start + g.rbp * local
+        sg = 1.0 if s > g.s_pitch else -1.0
+        k += kj
+        fa += kj * sg
+        bp += kj * sg * s
+        bg += kj * sg * (g.line_length - s)
+    if k > 0.0:
+        fa /= k
+        bp /= k
+        bg /= k
+    return k, fa, bp, bg
+
+
+@nb.njit(cache=True, nogil=True)
+def mesh_eval_many(g, mcm, phi, side):
+    """:func:`mesh_eval` at many points: rows ``(k, A, B_p, B_g)``."""
+    n = mcm.size
+    out = np.empty((n, 4))
+    for i in range(n):
+        k, fa, bp, bg = mesh_eval(g, mcm[i], phi[i], side)
+        out[i, 0] = k
+        out[i, 1] = fa
+        out[i, 2] = bp
+        out[i, 3] = bg
+    return out
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def ste(a, phi):
+    """Static transmission error e [m] and its rate e' [m/s] at offset ``phi`` [rad]."""
+    e = 0.0
+    ed = 0.0
+    amp = a.ste_amplitude
+    order = a.ste_order
+    z1 = a.teeth
+    for j in range(amp.size):
+        arg = order[j] * z1 * phi + a.ste_phase[j]
+        e += amp[j] * math.cos(arg)
+        ed -= amp[j] * order[j] * z1 * a.omega * math.sin(arg)
+    return e, ed
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def terms(a, mcm, phi, side):
+    """The mesh terms at offset ``phi`` of mesh period ``mcm``: ``(k, A, B_p, B_g, e, e')``."""
+    k, fa, bp, bg = mesh_eval(a.mesh, mcm, phi, side)
+    e, ed = ste(a, phi)
+    return k, fa, bp, bg, e, ed
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def contact_force(k, d, dd, cm, backlash):
+    """The contact law: mesh force F_p [N] and the normal load that carries friction.
+
+    ``d`` [m] is the mesh deflection less the transmission error, ``dd`` [m/s] its rate.
+    Linear (``backlash`` :data:`LINEAR`): ``k d + c_m d'``. Otherwise a contact pushes and never
+    pulls (the damping term must not hold separating teeth), no force where no pair is in
+    contact (k = 0: a missing or broken tooth), and the back flanks meet at ``d = -backlash``.
+    """
+    if backlash < 0.0:
+        fp = k * d + cm * dd
+        return fp, fp
+    if k <= 0.0:
+        return 0.0, 0.0
+    if d > 0.0:
+        fp = k * d + cm * dd
+        if fp < 0.0:
+            fp = 0.0
+        return fp, fp
+    if d < -backlash:
+        fp = k * (d + backlash) + cm * dd
+        if fp > 0.0:
+            fp = 0.0
+        return fp, 0.0
+    return 0.0, 0.0
+
+
+@nb.njit(cache=True, nogil=True)
+def contact_force_many(k, d, dd, cm, backlash):
+    """:func:`contact_force` over arrays: the mesh force F_p [N]."""
+    out = np.empty(k.size)
+    for i in range(k.size):
+        out[i] = contact_force(k[i], d[i], dd[i], cm, backlash)[0]
+    return out
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def accel(a, f0, q, qd, t, force, acc):
+    """Accelerations ``acc`` from the state (q, q') with mesh terms ``t`` (:func:`terms`) and
+    constant forces ``f0``; returns the mesh force F_p [N]. ``force`` is work space."""
+    k, fa, fbp, fbg, e, ed = t
+    n = q.size
+    ix = a.mesh_index
+    ixp = ix[0]
+    iyp = ix[1]
+    itp = ix[2]
+    ixg = ix[3]
+    iyg = ix[4]
+    itg = ix[5]
+    rbp = a.rbp
+    rbg = a.rbg
+    y = q[iyp] - q[iyg] + rbp * q[itp] - rbg * q[itg]
+    yd = qd[iyp] - qd[iyg] + rbp * qd[itp] - rbg * qd[itg]
+    fp, fr = contact_force(k, y - e, yd - ed, a.damping, a.backlash)
+    for i in range(n):
+        force[i] = f0[i]
+    kr = a.k_rows
+    kc = a.k_cols
+    kv = a.k_vals
+    for j in range(kv.size):
+        force[kr[j]] -= kv[j] * q[kc[j]]
+    cr = a.c_rows
+    cc = a.c_cols
+    cv = a.c_vals
+    for j in range(cv.size):
+        force[cr[j]] -= cv[j] * qd[cc[j]]
+    force[iyp] -= fp
+    force[itp] -= rbp * fp
+    force[iyg] += fp
+    force[itg] += rbg * fp
+    ff = a.friction * fr
+    force[ixp] += ff * fa
+    force[ixg] -= ff * fa
+    force[itp] -= ff * fbp
+    force[itg] += ff * fbg
+    minv = a.minv
+    for i in range(n):
+        acc[i] = minv[i] * force[i]
+    if a.rigid:
+        phir = a.rigid_mode
+        ur = a.rigid_drive
+        s = 0.0
+        for i in range(n):
+            s += phir[i] * force[i]
+        for i in range(n):
+            acc[i] -= s * ur[i]
+    return fp
+
+
+@nb.njit(cache=True, nogil=True)
+def derivative(a, mcm, phi, x):
+    """d[q, q']/dt of state ``x`` at offset ``phi`` [rad] of mesh period ``mcm``, with the mesh
+    terms between the limits (``side`` 0): the right-hand side for an adaptive solver."""
+    n = a.minv.size
+    q = x[:n].copy()
+    qd = x[n:].copy()
+    force = np.empty(n)
+    acc = np.empty(n)
+    accel(a, a.force, q, qd, terms(a, mcm, phi, 0.0), force, acc)
+    out = np.empty(2 * n)
+    out[:n] = qd
+    out[n:] = acc
+    return out
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def hermite(to, ta, h):
+    """Cubic Hermite weights at time ``to`` of the step [ta, ta + h]: of the start and end
+    values and slopes (h00, h10, h01, h11; the slopes' weights without the factor h) and of
+    their time derivatives (d00 .. d11)."""
+    s = (to - ta) / h
+    if s < 0.0:
+        s = 0.0
+    s2 = s * s
+    s3 = s2 * s
+    return (
+        2 * s3 - 3 * s2 + 1,
+        s3 - 2 * s2 + s,
+        -2 * s3 + 3 * s2,
+        s3 - s2,
+        (6 * s2 - 6 * s) / h,
+        (3 * s2 - 4 * s + 1) / h,
+        (-6 * s2 + 6 * s) / h,
+        (3 * s2 - 2 * s) / h,
+    )
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def dense_output(out, out_idx, out_stop, t_out0, dt_out, ta, tb, h, q0, v0, a0, q1, v1, a1):
+    """Write the output rows of the step [ta, tb] (times ``t_out0 + i dt_out`` from row
+    ``out_idx``) by cubic Hermite interpolation of q (from q, q') and of q' (from q', q''), and
+    q'' as the latter's derivative when ``out`` has the columns for it; returns the next row."""
+    n = q0.size
+    with_acc = out.shape[1] >= 3 * n  # [q, q'] only: the anti-aliased recording
+    while out_idx < out_stop:
+        to = t_out0 + out_idx * dt_out
+        if to > tb + 1e-9 * h:
+            break
+        h00, h10, h01, h11, d00, d10, d01, d11 = hermite(to, ta, h)
+        for j in range(n):
+            out[out_idx, j] = h00 * q0[j] + h10 * h * v0[j] + h01 * q1[j] + h11 * h * v1[j]
+            out[out_idx, n + j] = h00 * v0[j] + h10 * h * a0[j] + h01 * v1[j] + h11 * h * a1[j]
+        if with_acc:
+            for j in range(n):
+                out[out_idx, 2 * n + j] = (
+                    d00 * v0[j] + d10 * h * a0[j] + d01 * v1[j] + d11 * h * a1[j]
+                )
+        out_idx += 1
+    return out_idx
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def rk4_step(a, q, qd, a0, h, mid, end, ws):
+    """One classical RK4 step of length ``h`` [s] from (q, q') with acceleration ``a0`` at the
+    start and mesh terms ``mid``, ``end`` at the middle and the end: the new state goes to rows
+    ``ws[0]`` (q) and ``ws[1]`` (q'); returns the sum of |q| (for the runaway guard)."""
+    n = q.size
+    qn = ws[0]
+    vn = ws[1]
+    force = ws[2]
+    a2 = ws[3]
+    a3 = ws[4]
+    a4 = ws[5]
+    q2 = ws[6]
+    v2 = ws[7]
+    q3 = ws[8]
+    v3 = ws[9]
+    q4 = ws[10]
+    v4 = ws[11]
+    f0 = a.force
+    hh = 0.5 * h
+    for j in range(n):
+        q2[j] = q[j] + hh * qd[j]
+        v2[j] = qd[j] + hh * a0[j]
+    accel(a, f0, q2, v2, mid, force, a2)
+    for j in range(n):
+        q3[j] = q[j] + hh * v2[j]
+        v3[j] = qd[j] + hh * a2[j]
+    accel(a, f0, q3, v3, mid, force, a3)
+    for j in range(n):
+        q4[j] = q[j] + h * v3[j]
+        v4[j] = qd[j] + h * a3[j]
+    accel(a, f0, q4, v4, end, force, a4)
+    h6 = h / 6.0
+    bad = 0.0
+    for j in range(n):
+        qn[j] = q[j] + h6 * (qd[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j])
+        vn[j] = qd[j] + h6 * (a0[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j])
+        bad += abs(qn[j])
+    return bad
+
+
+@nb.njit(cache=True, nogil=True)
+def kernel(a, x, mc0, n_mesh, phi0, dphi, brk, t_out0, dt_out, out, out_idx, out_stop, qmax, first_side):  # fmt: skip
+    """Integrate ``n_mesh`` mesh periods from mesh count ``mc0``; x = [q, q'] updated in place.
+
+    The step grid of a mesh period is ``phi0``, ``dphi`` [rad] with ``brk`` marking the steps
+    that end on a jump. Dense output goes to rows ``out_idx .. out_stop - 1`` of ``out`` as
+    [q, q', q''], or as [q, q'] when ``out`` has only 2 n columns. The first step starts from
+    the right limit of the mesh terms (``first_side`` 1) or the left (-1: continuing a step that
+    ended there). Returns (status, out_idx, time): status 0 ok, 1 non-finite or runaway state
+    (sum of |q| not below ``qmax``) at ``time``.
+    """
+    n = a.minv.size
+    nocc = a.mesh.contact_stiffness.shape[0]
+    ns = phi0.size
+    omega = a.omega
+    mesh = a.mesh.mesh_angle
+    q = x[:n].copy()
+    qd = x[n:].copy()
+    ws = np.empty((12, n))
+    force = ws[2]
+    a0 = np.empty(n)
+    ae = np.empty(n)
+    need_start = True
+    side0 = first_side
+    for im in range(n_mesh):
+        mc = mc0 + im
+        mcm = mc % nocc
+        base = mc * mesh
+        for i in range(ns):
+            pa = phi0[i]
+            dp = dphi[i]
+            h = dp / omega
+            ta = (base + pa) / omega
+            tb = (base + pa + dp) / omega
+            if need_start:
+                accel(a, a.force, q, qd, terms(a, mcm, pa, side0), force, a0)
+                side0 = 1.0
+            else:
+                for j in range(n):
+                    a0[j] = ae[j]
+            mid = terms(a, mcm, pa + 0.5 * dp, 0.0)
+            end = terms(a, mcm, pa + dp, -1.0)
+            bad = rk4_step(a, q, qd, a0, h, mid, end, ws)
+            if not (bad < qmax):
+                return 1, out_idx, tb
+            qn = ws[0]
+            vn = ws[1]
+            accel(a, a.force, qn, vn, end, force, ae)
+            out_idx = dense_output(
+                out, out_idx, out_stop, t_out0, dt_out, ta, tb, h, q, qd, a0, qn, vn, ae
+            )
+            for j in range(n):
+                q[j] = qn[j]
+                qd[j] = vn[j]
+            need_start = brk[i]
+    for j in range(n):
+        x[j] = q[j]
+        x[n + j] = qd[j]
+    return 0, out_idx, (mc0 + n_mesh) * mesh / omega
+
+
+@nb.njit(cache=True, nogil=True)
+def accel_map(a, t, zero, q, qd, force, acc, fmat):
+    """The augmented derivative matrix ``fmat`` ((2n+1) x (2n+1)) of the linear model at mesh
+    terms ``t``: d[q, q', 1]/dt = fmat [q, q', 1], from :func:`accel` on the unit states
+    without forcing and on the zero state with it."""
+    k, fa, fbp, fbg, e, ed = t
+    n = a.minv.size
+    n2 = 2 * n
+    for r in range(n2 + 1):
+        for c in range(n2 + 1):
+            fmat[r, c] = 0.0
+    for j in range(n):
+        fmat[j, n + j] = 1.0
+    for j in range(n2 + 1):
+        forced = j == n2
+        for c in range(n):
+            q[c] = 0.0
+            qd[c] = 0.0
+        if j < n:
+            q[j] = 1.0
+        elif j < n2:
+            qd[j - n] = 1.0
+        s0 = 1.0 if forced else 0.0
+        f = a.force if forced else zero
+        accel(a, f, q, qd, (k, fa, fbp, fbg, s0 * e, s0 * ed), force, acc)
+        for c in range(n):
+            fmat[n + c, j] = acc[c]
+
+
+@nb.njit(cache=True, nogil=True)
+def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce):
+    """The affine maps of the RK4 steps of mesh period ``mcm`` of the linear model.
+
+    Step i takes x = [q, q'] to ``x' = P x + r`` with ``pt[i] = P^T``; the accelerations at its
+    start and end are ``at0[i]^T x + c0[i]`` and ``ate[i]^T x' + ce[i]``. With the augmented
+    derivative matrices F0, Fm, Fb at the start (the right limit after a jump, else the left
+    limit, as :func:`kernel` continues a step), the middle and the end (left limit), the RK4
+    step is ``I + h/6 (M1 + 2 M2 + 2 M3 + M4)``, M1 = F0, M2 = Fm (I + h/2 M1),
+    M3 = Fm (I + h/2 M2), M4 = Fb (I + h M3): the kernel's step, in matrix form.
+    """
+    n = a.minv.size
+    n2 = 2 * n
+    na = n2 + 1
+    ns = phi0.size
+    zero = np.zeros(n)
+    q = np.empty(n)
+    qd = np.empty(n)
+    force = np.empty(n)
+    acc = np.empty(n)
+    f_0 = np.empty((na, na))
+    f_m = np.empty((na, na))
+    f_b = np.empty((na, na))
+    m2 = np.empty((na, na))
+    m3 = np.empty((na, na))
+    m4 = np.empty((na, na))
+    for i in range(ns):
+        pa = phi0[i]
+        dp = dphi[i]
+        h = dp / a.omega
+        side = 1.0 if (i == 0 or brk[i - 1]) else -1.0
+        for f_s, ph, sd in ((f_0, pa, side), (f_m, pa + 0.5 * dp, 0.0), (f_b, pa + dp, -1.0)):
+            accel_map(a, terms(a, mcm, ph, sd), zero, q, qd, force, acc, f_s)
+        # M_next = F (I + c M_prev), with M1 = F0
+        for dst, fm, src, cf in ((m2, f_m, f_0, 0.5 * h), (m3, f_m, m2, 0.5 * h), (m4, f_b, m3, h)):
+            for rr in range(na):
+                for c in range(na):
+                    dst[rr, c] = fm[rr, c]
+                for j in range(na):
+                    v = cf * fm[rr, j]
+                    if v != 0.0:
+                        for c in range(na):
+                            dst[rr, c] += v * src[j, c]
+        h6 = h / 6.0
+        for rr in range(n2):
+            for c in range(n2):
+                pt[i, c, rr] = (1.0 if rr == c else 0.0) + h6 * (
+                    f_0[rr, c] + 2.0 * m2[rr, c] + 2.0 * m3[rr, c] + m4[rr, c]
+                )
+            r[i, rr] = h6 * (f_0[rr, n2] + 2.0 * m2[rr, n2] + 2.0 * m3[rr, n2] + m4[rr, n2])
+        for c in range(n):
+            c0[i, c] = f_0[n + c, n2]
+            ce[i, c] = f_b[n + c, n2]
+            for j in range(n2):
+                at0[i, j, c] = f_0[n + c, j]
+                ate[i, j, c] = f_b[n + c, j]
+
+
+@nb.njit(cache=True, nogil=True)
+def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out, out, out_idx, out_stop, qmax):  # fmt: skip
+    """:func:`kernel` for the linear model with the steps' :class:`StepMaps` of each class of
+    mesh period, ``maps.cls[mesh count % occurrences]``: a matrix-vector product a step, and two
+    more (the accelerations) on the steps with output. ``mesh`` is the mesh period's angle [rad]
+    and ``omega`` the speed [rad/s].
+
+    The rigid-body coordinate ``rho . q`` has no force, so each step moves it by exactly
+    ``h rho . q'`` and leaves ``rho . q'`` as it was; the rounding of the maps' entries would
+    add to both every step, so what a step adds beyond that is taken out along the rigid mode
+    ``urho`` (``rho . urho = 1``; all zero without a rigid mode). What is left is the rounding
+    of those dot products, as in the direct kernel (1e-14 rad over seconds)."""
+    cls = maps.cls
+    pt = maps.pt
+    r = maps.r
+    at0 = maps.at0
+    c0 = maps.c0
+    ate = maps.ate
+    ce = maps.ce
+    rho = maps.rho
+    urho = maps.urho
+    n2 = x.size
+    n = n2 // 2
+    nocc = cls.size
+    ns = phi0.size
+    xv = x.copy()
+    xn = np.empty(n2)
+    a0 = np.empty(n)
+    ae = np.empty(n)
+    for im in range(n_mesh):
+        mc = mc0 + im
+        g = cls[mc % nocc]
+        base = mc * mesh
+        for i in range(ns):
+            pa = phi0[i]
+            dp = dphi[i]
+            h = dp / omega
+            tb = (base + pa + dp) / omega
+            p = pt[g, i]
+            for c in range(n2):
+                xn[c] = r[g, i, c]
+            for c in range(n2):
+                xc = xv[c]
+                for j in range(n2):
+                    xn[j] += p[c, j] * xc
+            dq = 0.0
+            dv = 0.0
+            for j in range(n):
+                dq += rho[j] * (xn[j] - xv[j] - h * xv[n + j])
+                dv += rho[j] * (xn[n + j] - xv[n + j])
+            for j in range(n):
+                xn[j] -= dq * urho[j]
+                xn[n + j] -= dv * urho[j]
+            bad = 0.0
+            for j in range(n):
+                bad += abs(xn[j])
+            if not (bad < qmax):
+                return 1, out_idx, tb
+            if out_idx < out_stop and t_out0 + out_idx * dt_out <= tb + 1e-9 * h:
+                u0 = at0[g, i]
+                u1 = ate[g, i]
+                for j in range(n):
+                    a0[j] = c0[g, i, j]
+                    ae[j] = ce[g, i, j]
+                for c in range(n2):
+                    xc = xv[c]
+                    yc = xn[c]
+                    for j in range(n):
+                        a0[j] += u0[c, j] * xc
+                        ae[j] += u1[c, j] * yc
+                ta = (base + pa) / omega
+                out_idx = dense_output(
+                    out, out_idx, out_stop, t_out0, dt_out, ta, tb, h,
+                    xv[:n], xv[n:], a0, xn[:n], xn[n:], ae,
+                )  # fmt: skip
+            for j in range(n2):
+                xv[j] = xn[j]
+    for j in range(n2):
+        x[j] = xv[j]
+    return 0, out_idx, (mc0 + n_mesh) * mesh / omega
+
+
+@nb.njit(cache=True, nogil=True)
+def triangle_averages(buf, lo, count, n, dth, tri):
+    """Triangle-weighted averages (half-width ``dth``) centred on the points ``buf[lo + i + 1]``
+    (i < count) of [q, q'] at spacing ``dth``, into ``tri`` as [q, q', q''].
+
+    The triangle is the interval average taken twice, so each is exact from the points: q''
+    from the second difference of q, q' from the difference of the two interval averages of q
+    beside the point (each the trapezoid less the Hermite correction ``dth / 12`` times the
+    difference of q'), and q as the point plus ``dth^2 / 12`` times that q'' (fourth order).
+    """
+    w12 = dth / 12.0
+    inv = 1.0 / dth
+    c2 = dth * dth / 12.0
+    for i in range(count):
+        a = lo + i
+        for c in range(n):
+            q0 = buf[a, c]
+            q1 = buf[a + 1, c]
+            q2 = buf[a + 2, c]
+            v0 = buf[a, n + c]
+            v1 = buf[a + 1, n + c]
+            v2 = buf[a + 2, n + c]
+            acc = (q2 - 2.0 * q1 + q0) * inv * inv
+            left = 0.5 * (q0 + q1) - w12 * (v1 - v0)
+            right = 0.5 * (q1 + q2) - w12 * (v2 - v1)
+            tri[i, c] = q1 + c2 * acc
+            tri[i, n + c] = (right - left) * inv
+            tri[i, 2 * n + c] = acc
+
+
+@nb.njit(cache=True, nogil=True)
+def symmetric_fir(x, h, y, r0, m):
+    """``y[r0 + i] = sum_j h[j] x[i + j]`` for i < m, h symmetric of odd length, over rows."""
+    c = (h.size - 1) // 2
+    nc = x.shape[1]
+    for i in range(m):
+        j0 = i + c
+        r = r0 + i
+        w = h[c]
+        for k in range(nc):
+            y[r, k] = w * x[j0, k]
+        for d in range(1, c + 1):
+            w = h[c + d]
+            for k in range(nc):
+                y[r, k] += w * (x[j0 - d, k] + x[j0 + d, k])
+
+
+@nb.njit(cache=True, nogil=True)
+def halfband(x, h, y, r0, m):
+    """``y[r0 + i] = sum_j h[j] x[2 i + j]`` for i < m: a half-band FIR (odd length, symmetric,
+    zero at even offsets from the centre) with decimation by 2, over the rows of ``x``."""
+    c = (h.size - 1) // 2
+    nc = x.shape[1]
+    for i in range(m):
+        j0 = 2 * i + c
+        r = r0 + i
+        w = h[c]
+        for k in range(nc):
+            y[r, k] = w * x[j0, k]
+        for d in range(1, c + 1, 2):
+            w = h[c + d]
+            for k in range(nc):
+                y[r, k] += w * (x[j0 - d, k] + x[j0 + d, k])

@@ -1,0 +1,90 @@
+"""Components of the lumped-parameter model: each provides M, C and K on its named DOFs.
+
+A component has a ``dofs`` tuple of DOF names and ``matrices() -> (M, C, K)`` on those DOFs;
+:func:`assemble` adds them into the global matrices, so a new DOF (a housing, a shaft) is a new
+component and touches neither the mesh nor the integrator.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["RigidBody", "SpringDamper", "assemble"]
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body: a diagonal mass matrix on its DOFs (masses [kg] or inertias [kg m^2])."""
+
+    dofs: tuple[str, ...]
+    masses: tuple[float, ...]
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        n = len(self.dofs)
+        return np.diag(np.asarray(self.masses, float)), np.zeros((n, n)), np.zeros((n, n))
+
+
+@dataclass(frozen=True)
+class SpringDamper:
+    """Springs and dampers between DOFs ``a[i]`` and ``b[i]`` (or the ground when ``b`` is None).
+
+    ``stiffness[i]`` [N/m] and ``damping[i]`` [N s/m] act on the relative displacement
+    ``q[a[i]] - q[b[i]]``.
+    """
+
+    a: tuple[str, ...]
+    b: tuple[str, ...] | None
+    stiffness: tuple[float, ...]
+    damping: tuple[float, ...]
+
+    @property
+    def dofs(self) -> tuple[str, ...]:
+        return self.a + (self.b or ())
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        na = len(self.a)
+        n = len(self.dofs)
+        m, c, k = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+        for i in range(na):
+            k[i, i] += self.stiffness[i]
+            c[i, i] += self.damping[i]
+            if self.b is not None:
+                j = na + i
+                k[j, j] += self.stiffness[i]
+                k[i, j] -= self.stiffness[i]
+                k[j, i] -= self.stiffness[i]
+                c[j, j] += self.damping[i]
+                c[i, j] -= self.damping[i]
+                c[j, i] -= self.damping[i]
+        return m, c, k
+
+
+def assemble(components: Sequence, dofs: Sequence[str]) -> tuple[np.ndarray, ...]:
+    """Assemble the global M, C, K from components that each provide ``dofs`` and ``matrices()``.
+
+    Parameters
+    ----------
+    components : sequence
+        Objects with a ``dofs`` tuple of DOF names and ``matrices() -> (M, C, K)`` on those DOFs.
+    dofs : sequence of str
+        The global DOF order.
+    """
+    index = {d: i for i, d in enumerate(dofs)}
+    n = len(dofs)
+    mg, cg, kg = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    for comp in components:
+        try:
+            idx = np.array([index[d] for d in comp.dofs])
+        except KeyError as exc:
+            raise ParameterError("component dofs", comp.dofs, f"names among {tuple(dofs)}") from exc
+        m, c, k = comp.matrices()
+        mg[np.ix_(idx, idx)] += m
+        cg[np.ix_(idx, idx)] += c
+        kg[np.ix_(idx, idx)] += k
+    return mg, cg, kg
+

@@ -1,0 +1,55 @@
+"""``simulate`` and ``simulate_model`` (:mod:`gearvib.dynamics.simulation`): options checked
+once and before any work, faults recorded, the kernels warmed up."""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+import gearvib as gv
+from gearvib import mesh_stiffness
+from gearvib.dynamics import (
+    build_model,
+    simulate,
+    simulate_model,
+    warmup,
+)
+from gearvib.errors import ParameterError
+
+
+def test_warmup_compiles_or_loads_from_cache():
+    assert warmup() > 0
+
+
+def test_bad_inputs_fail_clearly(pair, healthy):
+    with pytest.raises(ParameterError, match="duration"):
+        simulate(pair, mesh=healthy, duration=0.01)
+    with pytest.raises(ParameterError, match="speed_rpm"):
+        simulate(pair, mesh=healthy, speed_rpm=-1)
+    with pytest.raises(ParameterError, match="fs"):
+        simulate(pair, mesh=healthy, fs=0)
+    with pytest.raises(ParameterError, match="frictoin"):
+        simulate(pair, mesh=healthy, frictoin=0.1)
+    with pytest.raises(ParameterError, match="start"):
+        simulate(pair, mesh=healthy, duration=0.04, start=np.zeros(3))
+
+
+def test_assembled_model_also_refuses_fs_below_twice_the_mesh_frequency(pair):
+    model = build_model(pair, mesh_stiffness(pair), speed_rpm=1800, torque=20)
+    with pytest.raises(ParameterError, match="fs = 100"):
+        simulate_model(model, fs=100.0)
+
+
+def test_faults_are_recorded_as_json(pair):
+    faults = [gv.RootCrack(depth=1.5e-3), gv.Pitting(area_fraction=0.05, seed=3)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = simulate(pair, faults=faults, duration=0.05)
+    got = json.loads(r.metadata["faults_json"])
+    assert [d["type"] for d in got] == [f.kind for f in faults]
+    assert got[0]["depth"] == 1.5e-3 and got[1]["seed"] == 3 and got[1]["area_fraction"] == 0.05
+    assert json.loads(r.to_xarray().attrs["faults_json"]) == got
+    assert json.loads(simulate(pair, duration=0.05).metadata["faults_json"]) == []
