@@ -70,7 +70,7 @@ def main() -> int:
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     except (AttributeError, OSError):
         pass
-    x = gv.synthetic_gear_signal(fs=FS, duration=DURATION, teeth=TEETH, shaft_hz=SHAFT_HZ)
+    x = gv.signal.synthetic_gear_signal(fs=FS, duration=DURATION, teeth=TEETH, shaft_hz=SHAFT_HZ)
     t_full, res = timed(lambda: gv.analyze_signal(x, FS, teeth=TEETH, shaft_hz=SHAFT_HZ))
     t_track, res_tr = timed(lambda: gv.analyze_signal(x, FS, teeth=TEETH))
     t_cubic, _ = timed(lambda: gv.time_synchronous_average(x, FS, shaft_hz=SHAFT_HZ))

@@ -43,9 +43,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _record import record  # noqa: E402
 
 import gearvib as gv  # noqa: E402
-from gearvib.dynamics import simulate, simulate_batch, warmup  # noqa: E402
+from gearvib.dynamics import simulate, simulate_batch, solve_adaptive, warmup  # noqa: E402
 from gearvib.dynamics import simulation as sim  # noqa: E402
-from gearvib.dynamics import solve_adaptive  # noqa: E402
 
 REPEATS = 5
 ACCURACY_SPAN = 0.1
@@ -143,9 +142,7 @@ def main() -> None:
         r = simulate(pair, mesh=ms, duration=ACCURACY_SPAN, antialias=False)
         x0 = np.concatenate([r.displacement[0], r.velocity[0]])
         t0 = time.perf_counter()
-        q, _, nfev = solve_adaptive(
-            r.model, x0, ACCURACY_SPAN, r.fs, method="DOP853", rtol=1e-10
-        )
+        q, _, nfev = solve_adaptive(r.model, x0, ACCURACY_SPAN, r.fs, method="DOP853", rtol=1e-10)
         t_adaptive = time.perf_counter() - t0
         dte_adaptive = _dte(pair, q)
         p2p = np.ptp(dte_adaptive)

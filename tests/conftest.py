@@ -33,12 +33,13 @@ def pair():
 def faults_from_golden():
     """Turn a golden file's fault descriptions, ``[{"type": "RootCrack", <fields>}, ...]`` (as
     ``tests/data/make_golden.py`` writes them), back into the fault objects."""
-    import gearvib as gv
+    from gearvib.stiffness.faults import FAULT_TYPES
+
+    classes = {cls.__name__: cls for cls in FAULT_TYPES.values()}
 
     def rebuild(descriptions):
         return [
-            getattr(gv, d["type"])(**{k: v for k, v in d.items() if k != "type"})
-            for d in descriptions
+            classes[d["type"]](**{k: v for k, v in d.items() if k != "type"}) for d in descriptions
         ]
 
     return rebuild

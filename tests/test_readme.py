@@ -20,7 +20,7 @@ def test_readme_python_example_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     # the file the example reads
     t = np.arange(51200) / 51200
-    gv.write_csv(
+    gv.io.write_csv(
         "recording.csv.gz", gv.Signal(np.sin(2 * np.pi * 690 * t)[:, None], 51200.0, ("a1",))
     )
     namespace: dict = {}

@@ -1,31 +1,36 @@
 """gearvib: spur-gear vibration simulation and gear condition indicators.
 
-Public names (the contract; everything else may change):
+The names a user types first are here; everything else lives in the subpackages, each with a
+catalogue of its own in its docstring (as :mod:`scipy.signal` keeps one).
 
 Geometry and materials
-    Material, STEEL, Gear, GearPair, ToothProfile, examples.reference_pair
+    Gear, GearPair, Material; ``examples.reference_pair()`` (the study's 23/84 pair)
 Mesh stiffness
-    mesh_stiffness, MeshStiffness, pair_stiffness, tooth_compliance,
-    stiffness.energy (one function per compliance term)
+    mesh_stiffness, MeshStiffness (more in :mod:`gearvib.stiffness`: pair and tooth
+    compliances, one function per energy term, the adaptive quadrature cross-check)
 Tooth faults
-    RootCrack, Pit, Pitting, Spall, Chipping, BrokenTooth, MissingTooth (ToothFault)
+    RootCrack, Pit, Pitting, Spall, Chipping, BrokenTooth, MissingTooth, ToothFault
 Dynamics
-    simulate, simulate_batch, Response, DynamicParameters, Housing (gearvib.dynamics holds the
-    model components, the integrators and the steady-state solver)
+    simulate, simulate_batch, Response, DynamicParameters, Housing, StaticTransmissionError
+    (more in :mod:`gearvib.dynamics`: the model, its components, the integrator)
 Signal analysis
-    see gearvib.signal (re-exported here): indicators, time_synchronous_average, ...
+    indicators, analyze_signal, time_synchronous_average (more in :mod:`gearvib.signal`)
 Measured data
-    see gearvib.io (re-exported here)
+    read_signal, Signal (more in :mod:`gearvib.io`)
 Errors
     ParameterError, GearvibError, FittedRangeWarning
+
+Subpackages and modules: ``stiffness``, ``dynamics``, ``signal``, ``io``, ``plotting``,
+``geometry``, ``materials``, ``units``, ``errors``, ``examples``, ``standards``, ``config``,
+``cli``. Nothing heavy (numba, scipy.signal, matplotlib) is imported until it is used.
 """
 
 import importlib as _importlib
 
 from . import errors, examples, units
 from .errors import FittedRangeWarning, GearvibError, ParameterError
-from .geometry import Gear, GearPair, ToothProfile
-from .materials import STEEL, Material
+from .geometry import Gear, GearPair
+from .materials import Material
 from .stiffness import (
     BrokenTooth,
     Chipping,
@@ -37,8 +42,6 @@ from .stiffness import (
     Spall,
     ToothFault,
     mesh_stiffness,
-    pair_stiffness,
-    tooth_compliance,
 )
 
 __version__ = "0.1.0.dev0"
@@ -46,23 +49,50 @@ __version__ = "0.1.0.dev0"
 # The dynamics (numba) and the signal analysis and readers (scipy.signal, about a second to
 # import) load on first use, so that ``gearvib --help`` and the mesh-stiffness work start fast.
 _LAZY_NAMES = {
-    "DynamicParameters": "dynamics",
-    "Housing": "dynamics",
     "simulate": "dynamics",
     "simulate_batch": "dynamics",
-    "Response": "response",
+    "Response": "dynamics",
+    "DynamicParameters": "dynamics",
+    "Housing": "dynamics",
+    "StaticTransmissionError": "dynamics",
+    "indicators": "signal",
+    "analyze_signal": "signal",
+    "time_synchronous_average": "signal",
+    "read_signal": "io",
+    "Signal": "io",
 }
-_LAZY_STAR = ("signal", "io")  # every name in their __all__
-_SUBMODULES = {
+_SUBMODULES = (
     "cli",
     "config",
     "dynamics",
+    "geometry",
     "io",
+    "materials",
     "plotting",
-    "response",
     "signal",
     "standards",
-}
+    "stiffness",
+)
+
+__all__ = [
+    "Gear",
+    "GearPair",
+    "Material",
+    "mesh_stiffness",
+    "MeshStiffness",
+    "RootCrack",
+    "Pit",
+    "Pitting",
+    "Spall",
+    "Chipping",
+    "BrokenTooth",
+    "MissingTooth",
+    "ToothFault",
+    *_LAZY_NAMES,
+    "ParameterError",
+    "GearvibError",
+    "FittedRangeWarning",
+]
 
 
 def __getattr__(name: str):
@@ -71,19 +101,10 @@ def __getattr__(name: str):
     elif name in _SUBMODULES:
         value = _importlib.import_module(f".{name}", __name__)
     else:
-        for mod in _LAZY_STAR:
-            module = _importlib.import_module(f".{mod}", __name__)
-            if name in getattr(module, "__all__", ()):
-                value = getattr(module, name)
-                break
-        else:
-            raise AttributeError(f"module 'gearvib' has no attribute {name!r}")
+        raise AttributeError(f"module 'gearvib' has no attribute {name!r}")
     globals()[name] = value
     return value
 
 
 def __dir__() -> list[str]:
-    names = set(globals()) | set(_LAZY_NAMES) | _SUBMODULES
-    for mod in _LAZY_STAR:
-        names |= set(getattr(_importlib.import_module(f".{mod}", __name__), "__all__", ()))
-    return sorted(names)
+    return sorted(set(globals()) | set(__all__) | set(_SUBMODULES))

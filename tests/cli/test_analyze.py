@@ -13,12 +13,12 @@ import gearvib as gv
 @pytest.fixture
 def rig_file(tmp_path):
     fs, fr, z = 25600.0, 30.0, 23
-    x = gv.synthetic_gear_signal(fs=fs, duration=2.0, teeth=z, shaft_hz=fr, noise=0.2)
+    x = gv.signal.synthetic_gear_signal(fs=fs, duration=2.0, teeth=z, shaft_hz=fr, noise=0.2)
     t = np.arange(x.size) / fs
     tacho = (np.mod(fr * t, 1.0) < 0.1).astype(float)
     sig = gv.Signal(np.column_stack([x, tacho]), fs, ("acc", "tach"), ("g", "V"))
     path = tmp_path / "rig.csv.gz"
-    gv.write_csv(path, sig)
+    gv.io.write_csv(path, sig)
     return path
 
 
@@ -55,7 +55,7 @@ def test_json_with_tacho_matches_api(cli, tmp_path, rig_file):
     assert summary["channel"] == "acc"
     assert summary["shaft_hz"] == pytest.approx(30.0, rel=1e-4)
     sig = gv.read_signal(rig_file)
-    pulses = gv.detect_pulses(sig.channel("tach"), sig.fs)
+    pulses = gv.signal.detect_pulses(sig.channel("tach"), sig.fs)
     api = gv.indicators(sig.channel("acc"), sig.fs, teeth=23, pulse_times=pulses)
     for k, v in api.items():
         assert summary["indicators"][k] == pytest.approx(v, rel=1e-9)
@@ -142,7 +142,7 @@ def test_corrupt_file_is_one_line_exit_2(cli, tmp_path, name, content):
 def test_json_of_a_silent_channel_is_valid(cli, tmp_path):
     # zero sideband amplitudes give -inf dB and the statistics NaN: JSON null, not a crash
     p = tmp_path / "zero.csv"
-    gv.write_csv(p, gv.Signal(np.zeros((20000, 1)), 10000.0, ("a",)))
+    gv.io.write_csv(p, gv.Signal(np.zeros((20000, 1)), 10000.0, ("a",)))
     code, out, err = cli(
         "analyze", str(p), "--teeth", "23", "--shaft-hz", "10", "--json", "--no-plot"
     )
@@ -157,9 +157,9 @@ def test_several_files_are_one_run_for_na4(cli, tmp_path):
     fs = 25600.0
     paths, residuals = [], []
     for i, fault in enumerate((0.0, 0.2, 0.6)):
-        x = gv.synthetic_gear_signal(fs=fs, duration=1.0, fault=fault, noise=0.2, seed=i)
+        x = gv.signal.synthetic_gear_signal(fs=fs, duration=1.0, fault=fault, noise=0.2, seed=i)
         path = tmp_path / f"r{i}.csv"
-        gv.write_csv(path, gv.Signal(x[:, None], fs, ("acc",)))
+        gv.io.write_csv(path, gv.Signal(x[:, None], fs, ("acc",)))
         paths.append(str(path))
         residuals.append(gv.analyze_signal(x, fs, teeth=23, shaft_hz=30.0).residual)
     code, out, err = cli(
@@ -168,7 +168,7 @@ def test_several_files_are_one_run_for_na4(cli, tmp_path):
     assert code == 0, err
     records = json.loads(out)
     assert [r["run_position"] for r in records] == [0, 1, 2]
-    expected = gv.na4_series(residuals)
+    expected = gv.signal.na4_series(residuals)
     got = [r["indicators"]["NA4"] for r in records]
     np.testing.assert_allclose(got, expected, rtol=1e-6)
     assert got[2] > got[1] > got[0]
@@ -178,7 +178,7 @@ def test_channel_options_that_cannot_apply_are_refused(cli, tmp_path):
     code, _, err = cli("analyze", "--channel", "nope", "--no-plot")
     assert code == 2 and "--channel" in err and len(err.strip().splitlines()) == 1
     path = tmp_path / "one.csv"
-    gv.write_csv(path, gv.Signal(np.arange(64.0)[:, None], 51200.0, ("acc",)))
+    gv.io.write_csv(path, gv.Signal(np.arange(64.0)[:, None], 51200.0, ("acc",)))
     code, _, err = cli("analyze", str(path), "--teeth", "23", "--tacho", "acc", "--no-plot")
     assert code == 2 and "--tacho" in err and "Traceback" not in err
 

@@ -5,9 +5,10 @@
 Run it only when a change of results is intended, and say why in the commit message.
 
 Each file describes its own cases: a fault is written as ``{"type": "RootCrack", <its fields>}``
-(the class name in ``gearvib`` and every constructor field, SI units, angles in radians), which
-the tests turn back into the fault with ``getattr(gearvib, type)(**fields)``. The tests read
-the cases from the files and never import this script.
+(its class name, one of :data:`gearvib.stiffness.faults.FAULT_TYPES`, and every constructor
+field, SI units, angles in radians), which the tests turn back into the fault (the
+``faults_from_golden`` fixture of ``tests/conftest.py``). The tests read the cases from the files
+and never import this script.
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ def reference_mesh_stiffness() -> dict:
     warnings.simplefilter("ignore", gv.FittedRangeWarning)
     ms = gv.mesh_stiffness(pair, points_per_mesh=64)
     s = np.linspace(pair.s_start, pair.s_end, 9)
-    k, parts = gv.pair_stiffness(pair, s, terms=True)
+    k, parts = gv.stiffness.pair_stiffness(pair, s, terms=True)
     return {
         "about": "reference pair, points_per_mesh=64; regenerate with tests/data/make_golden.py",
         "faulty_cases": describe_faults(GOLDEN_FAULTS),

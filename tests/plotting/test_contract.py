@@ -18,7 +18,7 @@ import gearvib as gv
 from gearvib.plotting import (
     ANALYSIS_FIGURES,
     plot_analysis,
-    plot_fault_window,
+    plot_contact_interval,
     plot_mesh_stiffness,
     plot_model,
     plot_response,
@@ -37,7 +37,7 @@ def results():
         cracked = gv.mesh_stiffness(pair, faults=[gv.RootCrack(depth=1.5e-3)], points_per_mesh=16)
         resp = gv.simulate(pair, duration=0.05)
     fs = 25600.0
-    x = gv.synthetic_gear_signal(fs=fs, duration=1.0, teeth=23, shaft_hz=30.0)
+    x = gv.signal.synthetic_gear_signal(fs=fs, duration=1.0, teeth=23, shaft_hz=30.0)
     analysis = gv.analyze_signal(x, fs, teeth=23, shaft_hz=30.0)
     return SimpleNamespace(
         pair=pair, healthy=healthy, cracked=cracked, resp=resp, analysis=analysis
@@ -53,7 +53,7 @@ CASES = {
             r.healthy, w, others=[r.cracked], labels=["healthy", "cracked"], mesh_periods=3
         ),
     ),
-    "plot_fault_window": ((1, 1), lambda r, w: plot_fault_window(r.healthy, r.cracked, w)),
+    "plot_contact_interval": ((1, 1), lambda r, w: plot_contact_interval(r.healthy, r.cracked, w)),
     "plot_model": ((1, 1), lambda r, w: plot_model(r.pair, w, contact=0.3)),
     "Response.plot": ((2, 1), lambda r, w: r.resp.plot("acc_y_p", axes=w)),
     "plot_response": ((2, 1), lambda r, w: plot_response(r.resp, "dte", axes=w, harmonics=3)),
@@ -151,8 +151,8 @@ def test_a_new_figure_shows_itself_in_a_notebook(results):
         (lambda r: r.resp.plot(harmonics=0), "harmonics"),
         (lambda r: plot_mesh_stiffness(r.healthy, labels=["a", "b"]), "labels"),
         (lambda r: r.healthy.plot(mesh_periods=0), "mesh_periods"),
-        (lambda r: plot_fault_window(r.healthy, r.healthy), "faulty"),
-        (lambda r: plot_fault_window(r.healthy, r.cracked, fault=1), "fault"),
+        (lambda r: plot_contact_interval(r.healthy, r.healthy), "faulty"),
+        (lambda r: plot_contact_interval(r.healthy, r.cracked, fault=1), "fault"),
         (lambda r: plot_model(r.pair, contact=1.5), "contact"),
     ],
 )

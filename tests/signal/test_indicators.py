@@ -15,28 +15,28 @@ TH = 2 * np.pi * np.arange(P) / P
 
 def test_sine_and_gaussian_statistics():
     x = 3.0 * np.sin(2 * np.pi * 7 * np.arange(4096) / 4096)
-    assert gv.kurtosis(x) == pytest.approx(1.5, rel=1e-9)
-    assert gv.skewness(x) == pytest.approx(0.0, abs=1e-9)
-    assert gv.rms(x) == pytest.approx(3 / math.sqrt(2))
-    assert gv.crest_factor(x) == pytest.approx(math.sqrt(2), rel=1e-6)
-    assert gv.peak_to_peak(x) == pytest.approx(6.0, rel=1e-6)
-    assert gv.m6a(x) == pytest.approx(2.5, rel=1e-9)  # (5/16) / (1/2)^3
-    assert gv.m8a(x) == pytest.approx(35 / 8, rel=1e-9)  # (35/128) / (1/2)^4
+    assert gv.signal.kurtosis(x) == pytest.approx(1.5, rel=1e-9)
+    assert gv.signal.skewness(x) == pytest.approx(0.0, abs=1e-9)
+    assert gv.signal.rms(x) == pytest.approx(3 / math.sqrt(2))
+    assert gv.signal.crest_factor(x) == pytest.approx(math.sqrt(2), rel=1e-6)
+    assert gv.signal.peak_to_peak(x) == pytest.approx(6.0, rel=1e-6)
+    assert gv.signal.m6a(x) == pytest.approx(2.5, rel=1e-9)  # (5/16) / (1/2)^3
+    assert gv.signal.m8a(x) == pytest.approx(35 / 8, rel=1e-9)  # (35/128) / (1/2)^4
     g = np.random.default_rng(0).normal(size=1_000_000)
-    assert gv.kurtosis(g) == pytest.approx(3.0, abs=0.02)  # sd of the estimate ~ 0.005
-    assert gv.m6a(g) == pytest.approx(15.0, rel=0.03)
-    assert gv.skewness(g) == pytest.approx(0.0, abs=0.01)
+    assert gv.signal.kurtosis(g) == pytest.approx(3.0, abs=0.02)  # sd of the estimate ~ 0.005
+    assert gv.signal.m6a(g) == pytest.approx(15.0, rel=0.03)
+    assert gv.signal.skewness(g) == pytest.approx(0.0, abs=0.01)
 
 
 def test_fm0_hand_values():
-    assert gv.fm0(np.cos(Z * TH), Z) == pytest.approx(2.0, rel=1e-9)
+    assert gv.signal.fm0(np.cos(Z * TH), Z) == pytest.approx(2.0, rel=1e-9)
     # cos u + 0.25 cos 2u: max 1.25 at u = 0, min -0.75 at u = pi -> PP = 2, sum = 1.25
     tsa = np.cos(Z * TH) + 0.25 * np.cos(2 * Z * TH)
-    assert gv.fm0(tsa, Z) == pytest.approx(2.0 / 1.25, rel=1e-9)
-    assert gv.fm0(tsa, Z, harmonics=1) == pytest.approx(2.0, rel=1e-9)
+    assert gv.signal.fm0(tsa, Z) == pytest.approx(2.0 / 1.25, rel=1e-9)
+    assert gv.signal.fm0(tsa, Z, harmonics=1) == pytest.approx(2.0, rel=1e-9)
     # a shaft order raises the peak-to-peak value but not the denominator: Z odd, so
     # cos(Z u) + 0.5 cos u reaches +1.5 at u = 0 and -1.5 at u = pi (both on the grid)
-    assert gv.fm0(np.cos(Z * TH) + 0.5 * np.cos(TH), Z) == pytest.approx(3.0, rel=1e-9)
+    assert gv.signal.fm0(np.cos(Z * TH) + 0.5 * np.cos(TH), Z) == pytest.approx(3.0, rel=1e-9)
 
 
 @pytest.mark.parametrize("a, b", [(0.2, 0.0), (0.2, 0.2), (0.3, 0.1)])
@@ -50,26 +50,26 @@ def test_fm4_hand_values(a, b):
         + a * np.cos(5 * TH)
         + b * np.cos(9 * TH + 0.7)
     )
-    d = gv.difference_signal(tsa, Z)
+    d = gv.signal.difference_signal(tsa, Z)
     # E[(a c1 + b c2)^4] = 3/8 (a^4 + b^4) + 6 a^2 b^2 / 4, variance (a^2 + b^2) / 2
     expected = (3 / 8 * (a**4 + b**4) + 1.5 * a**2 * b**2) / ((a**2 + b**2) / 2) ** 2
-    assert gv.fm4(d) == pytest.approx(expected, rel=1e-9)
-    ci = gv.indicators_from_tsa(tsa, Z)
+    assert gv.signal.fm4(d) == pytest.approx(expected, rel=1e-9)
+    ci = gv.signal.indicators_from_tsa(tsa, Z)
     assert ci["FM4"] == pytest.approx(expected, rel=1e-9)
 
 
 def test_energy_ratio_slf_nb4():
     m = 0.3
     tsa = np.cos(Z * TH) * (1 + m * np.cos(TH)) + 0.1 * np.cos(5 * TH)
-    d = gv.difference_signal(tsa, Z)
-    y = gv.regular_signal(tsa, Z)
-    assert gv.energy_ratio(d, y) == pytest.approx(0.1, rel=1e-9)  # rms 0.1/sqrt2 over 1/sqrt2
+    d = gv.signal.difference_signal(tsa, Z)
+    y = gv.signal.regular_signal(tsa, Z)
+    assert gv.signal.energy_ratio(d, y) == pytest.approx(0.1, rel=1e-9)  # rms 0.1/sqrt2 over 1/sqrt2
     sd = math.sqrt(0.5 + 2 * (m / 2) ** 2 / 2 + 0.01 / 2)
-    assert gv.sideband_level_factor(tsa, Z) == pytest.approx(m / sd, rel=1e-9)
-    assert gv.sideband_index(tsa, Z) == pytest.approx(m / 2, rel=1e-9)
-    env = gv.nb4_envelope(tsa, Z)  # the band Z +- Z/2 holds the AM carrier only
+    assert gv.signal.sideband_level_factor(tsa, Z) == pytest.approx(m / sd, rel=1e-9)
+    assert gv.signal.sideband_index(tsa, Z) == pytest.approx(m / 2, rel=1e-9)
+    env = gv.signal.nb4_envelope(tsa, Z)  # the band Z +- Z/2 holds the AM carrier only
     np.testing.assert_allclose(env, 1 + m * np.cos(TH), atol=1e-9)
-    assert gv.nb4(env) == pytest.approx(1.5, rel=1e-9)
+    assert gv.signal.nb4(env) == pytest.approx(1.5, rel=1e-9)
 
 
 def test_na4_history_and_star():
@@ -78,38 +78,38 @@ def test_na4_history_and_star():
     c = r - r.mean()
     m4 = np.mean(c**4)
     v = np.mean(c**2)
-    assert gv.na4(r) == pytest.approx(m4 / v**2, rel=1e-12)
+    assert gv.signal.na4(r) == pytest.approx(m4 / v**2, rel=1e-12)
     prev = [0.5, 0.25]
-    assert gv.na4(r, prev) == pytest.approx(m4 / ((v + 0.75) / 3) ** 2, rel=1e-12)
-    assert gv.na4_star(r, 0.5) == pytest.approx(m4 / 0.25, rel=1e-12)
+    assert gv.signal.na4(r, prev) == pytest.approx(m4 / ((v + 0.75) / 3) ** 2, rel=1e-12)
+    assert gv.signal.na4_star(r, 0.5) == pytest.approx(m4 / 0.25, rel=1e-12)
     records = [rng.normal(scale=s, size=P) for s in (1.0, 1.5, 3.0)]
-    series = gv.na4_series(records)
+    series = gv.signal.na4_series(records)
     var = [np.var(x) for x in records]
-    assert series[2] == pytest.approx(gv.na4(records[2], var[:2]), rel=1e-12)
+    assert series[2] == pytest.approx(gv.signal.na4(records[2], var[:2]), rel=1e-12)
     # growing damage (rising variance) keeps NA4 above the plain kurtosis
-    assert series[2] > gv.kurtosis(records[2])
+    assert series[2] > gv.signal.kurtosis(records[2])
     with pytest.raises(gv.ParameterError, match="baseline_variance"):
-        gv.na4_star(r, 0.0)
+        gv.signal.na4_star(r, 0.0)
     # in the full set: NA4* follows NA4's run-averaged variance until a baseline is locked
     tsa = np.cos(Z * TH) + 0.1 * r
-    res_var = float(np.var(gv.residual_signal(tsa, Z)))
-    ci = gv.indicators_from_tsa(tsa, Z, residual_variances=prev)
+    res_var = float(np.var(gv.signal.residual_signal(tsa, Z)))
+    ci = gv.signal.indicators_from_tsa(tsa, Z, residual_variances=prev)
     assert ci["NA4*"] == pytest.approx(ci["NA4"], rel=1e-12)
-    assert ci["NA4"] < gv.kurtosis(gv.residual_signal(tsa, Z))  # history variance is larger
-    locked = gv.indicators_from_tsa(tsa, Z, residual_variances=prev, baseline_variance=res_var)
-    assert locked["NA4*"] == pytest.approx(gv.kurtosis(gv.residual_signal(tsa, Z)), rel=1e-12)
+    assert ci["NA4"] < gv.signal.kurtosis(gv.signal.residual_signal(tsa, Z))  # history variance is larger
+    locked = gv.signal.indicators_from_tsa(tsa, Z, residual_variances=prev, baseline_variance=res_var)
+    assert locked["NA4*"] == pytest.approx(gv.signal.kurtosis(gv.signal.residual_signal(tsa, Z)), rel=1e-12)
 
 
 def test_energy_operator_of_white_noise_is_nine():
     # psi = a^2 - b c for iid N(0,1): variance 3, fourth central moment 81 -> kurtosis 9
     g = np.random.default_rng(2).normal(size=1_000_000)
-    assert gv.energy_operator(g) == pytest.approx(9.0, rel=0.03)
+    assert gv.signal.energy_operator(g) == pytest.approx(9.0, rel=0.03)
     # a pure sine has a constant energy: no kurtosis (NaN), a spike raises it strongly
     s = np.cos(7 * TH)
-    assert math.isnan(gv.energy_operator(s))
+    assert math.isnan(gv.signal.energy_operator(s))
     s2 = s.copy()
     s2[100] += 0.5
-    assert gv.energy_operator(s2) > 50
+    assert gv.signal.energy_operator(s2) > 50
 
 
 def test_indicators_mapping_and_errors():
@@ -118,7 +118,7 @@ def test_indicators_mapping_and_errors():
     rng = np.random.default_rng(0)
     x = np.cos(2 * np.pi * Z * fr * t) + 0.01 * rng.normal(size=t.size)
     ci = gv.indicators(x, fs, teeth=Z, shaft_hz=fr)
-    assert tuple(ci) == gv.INDICATOR_NAMES
+    assert tuple(ci) == gv.signal.INDICATOR_NAMES
     assert all(isinstance(v, float) for v in ci.values())
     assert ci["FM0"] == pytest.approx(2.0, rel=0.02)
     assert ci["kurtosis"] == pytest.approx(1.5, rel=0.01)

@@ -39,7 +39,7 @@ def test_signal_layout_and_xarray(data):
 @pytest.mark.parametrize("name", ["sig.csv", "sig.csv.gz"])
 def test_csv_roundtrip(tmp_path, data, name):
     s = gv.Signal(data, FS, ("a1", "a2", "a3"), ("g", "", "g"))
-    p = gv.write_csv(tmp_path / name, s)
+    p = gv.io.write_csv(tmp_path / name, s)
     r = gv.read_signal(p)
     assert r.fs == FS
     assert r.channels == ("a1", "a2", "a3")
@@ -52,7 +52,7 @@ def test_csv_time_column_gives_fs(tmp_path, data):
     t = np.arange(data.shape[0]) / 1000.0
     p = tmp_path / "t.csv"
     np.savetxt(p, np.column_stack([t, data[:, 0]]), delimiter=",", header="time,acc", comments="")
-    r = gv.read_csv(p)
+    r = gv.io.read_csv(p)
     assert r.fs == pytest.approx(1000.0)
     assert r.channels == ("acc",)
 
@@ -126,7 +126,7 @@ def test_mat_v73_roundtrip(tmp_path, data):
         f.create_dataset("Fs", data=np.array([[FS]]))
     with open(p, "r+b") as fh:
         fh.write(b"MATLAB 7.3 MAT-file, written by the gearvib test".ljust(116, b" "))
-    r = gv.read_mat(p)
+    r = gv.io.read_mat(p)
     assert r.fs == FS
     assert r.channels == ("acc_1", "acc_2", "acc_3")
     np.testing.assert_allclose(r.data, data)

@@ -45,8 +45,8 @@ def analyse(name: str) -> dict:
     sig = gv.read_signal(DATA / f"{name}.csv.gz", fs=1.0)
     assert sig.channels == ("a1", "a2", "a3", "a4")
     x = sig.channel("a3")
-    fm = gv.estimate_mesh_frequency(x, sig.fs)
-    teeth = gv.estimate_mesh_order(sig.select(["a3", "a4"]).data, sig.fs, fm)
+    fm = gv.signal.estimate_mesh_frequency(x, sig.fs)
+    teeth = gv.signal.estimate_mesh_order(sig.select(["a3", "a4"]).data, sig.fs, fm)
     result = gv.analyze_signal(x, sig.fs, teeth=teeth)  # speed tracked from the mesh phase
     return {"fm": fm, "teeth": teeth, "result": result}
 
@@ -68,7 +68,7 @@ def check(found: dict) -> None:
     table = res.sidebands
     first = table[(table["harmonic"] == 1) & (table["sideband"].abs() <= 3)]
     assert (first["amplitude"] > 3 * floor).sum() >= 4
-    assert set(res.indicators) == set(gv.INDICATOR_NAMES)
+    assert set(res.indicators) == set(gv.signal.INDICATOR_NAMES)
     assert all(math.isfinite(v) for v in res.indicators.values())
 
 

@@ -87,7 +87,7 @@ def test_detect_pulses_subsample():
     x = np.zeros_like(t)
     for p in true:
         x += np.clip((t - p) * FS / 4 + 0.5, 0, 1) * (t < p + 0.005)  # 4-sample edges
-    found = gv.detect_pulses(x, FS)
+    found = gv.signal.detect_pulses(x, FS)
     np.testing.assert_allclose(found, true, atol=1e-6)
 
 
@@ -95,7 +95,7 @@ def test_mesh_tracking_without_any_speed():
     # limited speed fluctuation (Bonnardot et al. 2005): 25 -> 25.4 Hz, the mesh line moves by
     # less than the tracking band (+- f_r / 2)
     _, _, x = gear_signal(duration=4.0, noise=0.2, chirp=0.1)
-    est = gv.estimate_shaft_speed(x, FS, teeth=Z)
+    est = gv.signal.estimate_shaft_speed(x, FS, teeth=Z)
     assert est.method == "mesh-tracking"
     assert est.shaft_hz == pytest.approx(25.2, rel=0.002)
     tsa = gv.time_synchronous_average(x, FS, teeth=Z, points_per_rev=1024)
@@ -111,9 +111,9 @@ def test_mesh_frequency_and_order_estimates():
     # families (the sideband search needs several, as a real fault gives)
     bump = np.exp(-0.5 * (np.angle(np.exp(1j * theta)) / 0.15) ** 2)
     x = x - 0.3 * np.cos(Z * theta) * bump
-    fm = gv.estimate_mesh_frequency(x, FS)
+    fm = gv.signal.estimate_mesh_frequency(x, FS)
     assert fm == pytest.approx(Z * FR, rel=2e-3)
-    assert gv.estimate_mesh_order(x, FS, fm) == Z
+    assert gv.signal.estimate_mesh_order(x, FS, fm) == Z
 
 
 def test_regular_residual_difference_definitions():
@@ -128,15 +128,17 @@ def test_regular_residual_difference_definitions():
         "other": 0.05 * np.cos(11 * th),
     }
     avg = sum(parts.values())
-    np.testing.assert_allclose(gv.regular_signal(avg, Z), parts["mesh"], atol=1e-12)
+    np.testing.assert_allclose(gv.signal.regular_signal(avg, Z), parts["mesh"], atol=1e-12)
     np.testing.assert_allclose(
-        gv.residual_signal(avg, Z), parts["side1"] + parts["side2"] + parts["other"], atol=1e-12
+        gv.signal.residual_signal(avg, Z),
+        parts["side1"] + parts["side2"] + parts["other"],
+        atol=1e-12,
     )
     np.testing.assert_allclose(
-        gv.difference_signal(avg, Z), parts["side2"] + parts["other"], atol=1e-12
+        gv.signal.difference_signal(avg, Z), parts["side2"] + parts["other"], atol=1e-12
     )
     np.testing.assert_allclose(
-        gv.difference_signal(avg, Z, sidebands=2), parts["other"], atol=1e-12
+        gv.signal.difference_signal(avg, Z, sidebands=2), parts["other"], atol=1e-12
     )
 
 

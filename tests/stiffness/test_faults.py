@@ -61,8 +61,8 @@ def test_pit_sections_follow_parallel_axis_formula():
 def test_pit_shortens_the_contact_line_exactly(pair):
     pit = gv.Pit(length=0.5e-3, width=4e-3, depth=0.3e-3)
     s_pitch = np.array([pair.s_pitch])
-    k0, p0 = gv.pair_stiffness(pair, s_pitch, terms=True)
-    k1, p1 = gv.pair_stiffness(pair, s_pitch, terms=True, faults=[pit])
+    k0, p0 = gv.stiffness.pair_stiffness(pair, s_pitch, terms=True)
+    k1, p1 = gv.stiffness.pair_stiffness(pair, s_pitch, terms=True, faults=[pit])
     assert p1["hertz"][0] == pytest.approx(p0["hertz"][0] * 20 / 16, rel=1e-12)
     assert p1["pinion_foundation"][0] == pytest.approx(
         p0["pinion_foundation"][0] * 20 / 16, rel=1e-12
@@ -297,11 +297,11 @@ def test_strings_are_not_numbers():
 
 def test_positions_off_the_path_are_refused(pair):
     with pytest.raises(gv.ParameterError, match="path of contact"):
-        gv.pair_stiffness(pair, [pair.s_start, 1.0])
+        gv.stiffness.pair_stiffness(pair, [pair.s_start, 1.0])
     with pytest.raises(gv.ParameterError, match="contact radius"):
-        gv.tooth_compliance(pair.pinion, 0.015)
+        gv.stiffness.tooth_compliance(pair.pinion, 0.015)
     with pytest.raises(gv.ParameterError, match="path of contact"):
-        gv.pair_stiffness(pair, [math.nan])
+        gv.stiffness.pair_stiffness(pair, [math.nan])
 
 
 @pytest.mark.parametrize(
@@ -323,7 +323,7 @@ def test_faulty_quadrature_matches_adaptive_quadrature(pair, fault):
     gear = pair.pinion
     ft = FaultyTooth.build(fault._primitives(pair), gear.face_width)
     radii = np.linspace(gear.form_radius * 1.001, gear.tip_radius * 0.999, 4)
-    fast = gv.tooth_compliance(gear, radii, faulty=ft, warn=False)
+    fast = gv.stiffness.tooth_compliance(gear, radii, faulty=ft, warn=False)
     tol = 1e-6 if fault.kind != "crack" or fault.shape == "uniform" else 1e-3
     for i, r in enumerate(radii):
         adaptive = adaptive_tooth_compliance(gear, r, faulty=ft, epsrel=1e-10)

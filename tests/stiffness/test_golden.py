@@ -37,7 +37,7 @@ def test_reference_mesh_stiffness_unchanged(golden, pair):
 def test_reference_single_pair_terms_unchanged(golden, pair):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
-        k, parts = gv.pair_stiffness(pair, np.array(golden["single_pair_s"]), terms=True)
+        k, parts = gv.stiffness.pair_stiffness(pair, np.array(golden["single_pair_s"]), terms=True)
     np.testing.assert_allclose(k, golden["single_pair_stiffness"], rtol=1e-10)
     for key, value in golden["single_pair_terms"].items():
         np.testing.assert_allclose(parts[key], value, rtol=1e-10, err_msg=key)

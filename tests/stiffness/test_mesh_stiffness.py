@@ -33,7 +33,7 @@ def test_quadrature_converges(pair):
     s = np.linspace(pair.s_start, pair.s_end, 41)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
-        ks = {n: gv.pair_stiffness(pair, s, order=n) for n in (4, 8, 16, 64)}
+        ks = {n: gv.stiffness.pair_stiffness(pair, s, order=n) for n in (4, 8, 16, 64)}
     err = {n: np.max(np.abs(ks[n] / ks[64] - 1)) for n in (4, 8, 16)}
     assert err[8] < err[4] and err[16] < err[8]
     assert err[16] < 1e-9  # the default order
@@ -56,7 +56,7 @@ def test_mean_equals_path_integral_over_base_pitch(pair):
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         ms = gv.mesh_stiffness(pair, points_per_mesh=2048)
         s = np.linspace(pair.s_start, pair.s_end, 4001)
-        k = gv.pair_stiffness(pair, s)
+        k = gv.stiffness.pair_stiffness(pair, s)
     expected = integrate.trapezoid(k, s) / pair.base_pitch
     assert ms.stiffness.mean() == pytest.approx(expected, rel=2e-4)
 

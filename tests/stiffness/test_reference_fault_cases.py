@@ -23,7 +23,9 @@ pytestmark = pytest.mark.filterwarnings("ignore::gearvib.errors.FittedRangeWarni
 def table(pair):
     healthy = gv.mesh_stiffness(pair)
     return {
-        group: [gv.mesh_stiffness(pair, faults=[f]).contact_interval_summary(healthy) for f in faults]
+        group: [
+            gv.mesh_stiffness(pair, faults=[f]).contact_interval_summary(healthy) for f in faults
+        ]
         for group, faults in gv.examples.reference_fault_cases().items()
     }
 

@@ -99,5 +99,5 @@ def test_chen_shao_2011_healthy_minimum_single_pair():
     s = np.linspace(pair.s_start, pair.s_end, 2001)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
-        k = gv.pair_stiffness(pair, s)
+        k = gv.stiffness.pair_stiffness(pair, s)
     assert k.min() == pytest.approx(1.52e8, rel=0.10)

@@ -87,7 +87,7 @@ def classical_tooth(gear, radius, crack=None, order=40):
 
 def reductions(pair):
     s = np.linspace(pair.s_start, pair.s_end, 2001)
-    k0 = gv.pair_stiffness(pair, s).min()
+    k0 = gv.stiffness.pair_stiffness(pair, s).min()
     kc0 = 1 / (
         _hertz(pair)
         + classical_tooth(pair.pinion, pair.pinion_radius(s))
@@ -95,7 +95,9 @@ def reductions(pair):
     )
     out = {}
     for q, a in ((0.3e-3, 33), (0.66e-3, 70)):
-        k = gv.pair_stiffness(pair, s, faults=[gv.RootCrack(depth=q, angle=a * DEG)]).min()
+        k = gv.stiffness.pair_stiffness(
+            pair, s, faults=[gv.RootCrack(depth=q, angle=a * DEG)]
+        ).min()
         kc = 1 / (
             _hertz(pair)
             + classical_tooth(pair.pinion, pair.pinion_radius(s), (q, a * DEG))

@@ -81,11 +81,11 @@ def stiffness(
     table.to_csv(csv_path, index=False)
     png_path = out / "stiffness.png"
     if plot:
-        from ..plotting.stiffness import plot_fault_window
+        from ..plotting.stiffness import plot_contact_interval
         from ._figures import save_figure
 
         if faults:
-            fig = plot_fault_window(healthy, ms)
+            fig = plot_contact_interval(healthy, ms)
         else:
             fig = ms.plot(per_pair=True, mesh_periods=3)
         save_figure(fig, png_path, dpi=130)
@@ -100,7 +100,8 @@ def stiffness(
             "png": str(png_path) if plot else None,
             "notes": notes,
             "faults": [
-                {"fault": repr(f), **ms.contact_interval_summary(healthy, f.gear, f.tooth)} for f in faults
+                {"fault": repr(f), **ms.contact_interval_summary(healthy, f.gear, f.tooth)}
+                for f in faults
             ],
         }
     )

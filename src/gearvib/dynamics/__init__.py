@@ -51,9 +51,9 @@ from .integrate import IntegrationError, make_schedule, step_maps
 from .mesh import GearMesh
 from .model import ContactLossWarning, DynamicModel, build_model
 from .parameters import LITERATURE_DEFAULTS, DynamicParameters, Housing, StaticTransmissionError
+from .response import Response
 from .simulation import DEFAULT_FS, simulate, simulate_model, warmup
 from .steady import steady_state
-from ..response import Response
 
 __all__ = [
     "simulate",

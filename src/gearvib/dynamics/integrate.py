@@ -161,69 +161,6 @@ def check_step_factor(step_factor: float) -> float:
 
 
 def make_schedule(
-    model, *, step: float | None = None, step_factor: float = DEFAULT_STEP_FACTOR
-) -> Schedule:
-    """The integration grid over one mesh period (see the module docstring).
-
-    Parameters
-    ----------
-    model : DynamicModel
-    step : float, optional
-        Largest time step [s]; must keep omega_max * step <= :data:`STABILITY_LIMIT`.
-    step_factor : float
-        omega_max * h when ``step`` is not given, in (0, STABILITY_LIMIT].
-    """
-    mesh = model.mesh
-    omega = model.omega
-    wmax = highest_frequency(model)
-    if step is not None:
-        limit = STABILITY_LIMIT / wmax
-        try:
-            bad = not (0 < float(step) <= limit)
-        except (TypeError, ValueError):
-            bad = True
-        if bad:
-            raise ParameterError(
-                "step",
-                step,
-                f"a time step in (0, {limit:.4g}] s: RK4 is unstable above "
-                f"omega h = {STABILITY_LIMIT} for the highest mode ({wmax / (2 * math.pi):.0f} Hz)",
-            )
-        h_target = float(step)
-    else:
-        h_target = check_step_factor(step_factor) / wmax
-    ppm = int(round(mesh.mesh_angle / mesh.delta))
-    nodes = np.arange(ppm) * mesh.delta
-    breaks = mesh.break_angles()
-    pts = np.unique(np.concatenate([nodes, breaks, [mesh.mesh_angle]]))
-    keep = np.concatenate([[True], np.diff(pts) > 1e-7 * mesh.delta])
-    pts = pts[keep]
-    pts[-1] = mesh.mesh_angle
-    # relative stiffness change across each interval (largest over all pairs and periods)
-    w = mesh.windows
-    kmean = model.mean_mesh_stiffness
-    dk = np.abs(np.diff(w, axis=1)).max() / kmean if w.shape[1] > 1 else 0.0
-    phi0, dphi, brk = [], [], []
-    is_break = np.zeros(pts.size, bool)
-    for b in breaks:
-        is_break[np.argmin(np.abs(pts - b))] = True
-    is_break[-1] = True  # the next tooth enters at the end of the mesh period
-    for a, b, jb in zip(pts[:-1], pts[1:], is_break[1:], strict=True):
-        length = b - a
-        n_sub = max(1, math.ceil(length / (omega * h_target) - 1e-9))
-        n_sub = max(n_sub, math.ceil(dk * length / mesh.delta / MAX_STIFFNESS_CHANGE - 1e-9))
-        for j in range(n_sub):
-            phi0.append(a + j * length / n_sub)
-            dphi.append(length / n_sub)
-            brk.append(bool(jb) and j == n_sub - 1)
-    return Schedule(
-        np.array(phi0), np.array(dphi), np.array(brk, dtype=np.bool_), omega, wmax, step_factor
-    )
-
-
-
-
-def make_schedule(
     model: DynamicModel, *, step: float | None = None, step_factor: float = DEFAULT_STEP_FACTOR
 ) -> Schedule:
     """The integration grid over one mesh period (see the module docstring).

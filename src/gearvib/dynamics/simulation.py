@@ -35,7 +35,7 @@ from .integrate import (
 )
 from .model import DynamicModel, build_model
 from .parameters import DynamicParameters
-from ..response import Response
+from .response import Response
 from .steady import START_CHOICES, plan_start
 
 __all__ = [

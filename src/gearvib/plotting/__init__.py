@@ -1,7 +1,7 @@
 """Figures of gearvib's results (matplotlib), one module per topic.
 
 Mesh stiffness (:mod:`gearvib.plotting.stiffness`)
-    plot_mesh_stiffness (:meth:`gearvib.MeshStiffness.plot`), plot_fault_window
+    plot_mesh_stiffness (:meth:`gearvib.MeshStiffness.plot`), plot_contact_interval
 Dynamics (:mod:`gearvib.plotting.dynamics`)
     plot_response (:meth:`gearvib.Response.plot`), plot_model
 Signal analysis (:mod:`gearvib.plotting.signal`)
@@ -27,11 +27,11 @@ matplotlib only when a function is called: importing this package is cheap.
 
 from .dynamics import plot_model, plot_response
 from .signal import ANALYSIS_FIGURES, plot_analysis
-from .stiffness import plot_fault_window, plot_mesh_stiffness
+from .stiffness import plot_contact_interval, plot_mesh_stiffness
 
 __all__ = [
     "plot_mesh_stiffness",
-    "plot_fault_window",
+    "plot_contact_interval",
     "plot_response",
     "plot_model",
     "plot_analysis",

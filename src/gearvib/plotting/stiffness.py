@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_integer
 
-__all__ = ["plot_mesh_stiffness", "plot_fault_window"]
+__all__ = ["plot_mesh_stiffness", "plot_contact_interval"]
 
 _YLABEL = r"mesh stiffness $k_m$ [$10^8$ N/m]"
 
@@ -89,9 +89,9 @@ def plot_mesh_stiffness(
     return figure_of(ax)
 
 
-def plot_fault_window(healthy: Any, faulty: Any, ax: Any = None, *, fault: int = 0) -> Any:
-    """Healthy and faulty mesh stiffness [N/m] around a fault's mesh window, against the pinion
-    angle [deg]: two mesh periods before the faulty tooth enters contact to four after.
+def plot_contact_interval(healthy: Any, faulty: Any, ax: Any = None, *, fault: int = 0) -> Any:
+    """Healthy and faulty mesh stiffness [N/m] around the faulty tooth's contact interval, against
+    the pinion angle [deg]: from two mesh periods before the tooth enters contact to four after.
 
     Parameters
     ----------
@@ -103,7 +103,7 @@ def plot_fault_window(healthy: Any, faulty: Any, ax: Any = None, *, fault: int =
     ax : matplotlib Axes, optional
         Where to draw (default: a new figure).
     fault : int
-        Which of ``faulty.faults`` sets the window (the tooth and gear it sits on).
+        Which of ``faulty.faults`` sets the interval shown (by the tooth and gear it is on).
 
     Returns
     -------
@@ -122,8 +122,7 @@ def plot_fault_window(healthy: Any, faulty: Any, ax: Any = None, *, fault: int =
         raise ParameterError(
             "healthy", f"{k_h.size} angles", f"a result on the same angle grid ({n})"
         )
-    window = faulty.window(f.gear, f.tooth)
-    first = int(np.flatnonzero(window)[0])
+    first = int(np.flatnonzero(faulty.contact_interval(f.gear, f.tooth))[0])
     n_mesh = n // (faulty.pair.pinion.teeth * faulty.revolutions)
     offset = np.arange(-2 * n_mesh, 4 * n_mesh)
     idx = np.mod(first + offset, n)

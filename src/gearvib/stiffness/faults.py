@@ -864,9 +864,7 @@ class FaultyTooth:
         return any(isinstance(p, _Missing) for p in self.primitives)
 
     @classmethod
-    def build(
-        cls, primitives, face_width: float, order: int = 8, face_overlap=None
-    ) -> FaultyTooth:
+    def build(cls, primitives, face_width: float, order: int = 8, face_overlap=None) -> FaultyTooth:
         """Strips across the face from the faults' edges (and those of ``face_overlap``, the
         part of the face that meets the mate)."""
         breaks = {0.0, face_width}

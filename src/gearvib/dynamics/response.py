@@ -1,9 +1,5 @@
-"""Result objects: :class:`Signal`, sampled channels with their rate, names and units, and
-:class:`Response`, the simulated vibration of a gear pair (:func:`gearvib.simulate`).
-
-A :class:`Signal` is what the measured-data readers (:mod:`gearvib.io`) return and what the
-signal analysis (:mod:`gearvib.signal`) consumes, one channel at a time.
-"""
+"""The simulated vibration of a gear pair: :class:`Response`, produced by
+:func:`gearvib.dynamics.simulate`."""
 
 from __future__ import annotations
 
@@ -13,135 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError, check_range
+from ..errors import ParameterError
+from ..io import Signal
 
-__all__ = ["Signal", "Response"]
-
-
-@dataclass(frozen=True)
-class Signal:
-    """Sampled channels.
-
-    Attributes
-    ----------
-    data : ndarray, shape (n_samples, n_channels)
-        One column per channel (the layout of CSV files and of most acquisition systems). A 1-D
-        array is taken as one channel.
-    fs : float
-        Sampling rate [Hz].
-    channels : tuple of str
-        Channel names, one per column.
-    units : tuple of str
-        Unit of each channel ("" when unknown).
-    metadata : dict
-        Whatever else the source gave (file path, format, header fields).
-    """
-
-    data: np.ndarray
-    fs: float
-    channels: tuple[str, ...] = ()
-    units: tuple[str, ...] = ()
-    metadata: dict[str, Any] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        a = np.asarray(self.data, dtype=float)
-        if a.ndim == 1:
-            a = a[:, np.newaxis]
-        if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] < 1:
-            raise ParameterError("data", f"shape {np.shape(self.data)}", "(n_samples, n_channels)")
-        object.__setattr__(self, "data", a)
-        object.__setattr__(self, "fs", check_range("fs", self.fs, 0.0, unit="Hz"))
-        names = tuple(str(c) for c in self.channels) or tuple(f"ch{i}" for i in range(a.shape[1]))
-        if len(names) != a.shape[1]:
-            raise ParameterError("channels", names, f"{a.shape[1]} names, one per column")
-        if len(set(names)) != len(names):
-            raise ParameterError("channels", names, "distinct names")
-        object.__setattr__(self, "channels", names)
-        units = tuple(str(u) for u in self.units) or ("",) * a.shape[1]
-        if len(units) != a.shape[1]:
-            raise ParameterError("units", units, f"{a.shape[1]} units, one per column")
-        object.__setattr__(self, "units", units)
-
-    @property
-    def n_samples(self) -> int:
-        """Samples per channel."""
-        return int(self.data.shape[0])
-
-    @property
-    def n_channels(self) -> int:
-        """Number of channels."""
-        return int(self.data.shape[1])
-
-    @property
-    def duration(self) -> float:
-        """Length of the record, ``n_samples / fs`` [s]."""
-        return self.n_samples / self.fs
-
-    @property
-    def time(self) -> np.ndarray:
-        """Sample times [s], starting at 0."""
-        return np.arange(self.n_samples) / self.fs
-
-    def index(self, key: str | int) -> int:
-        """Column of a channel given by name or position."""
-        if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
-            if -self.n_channels <= int(key) < self.n_channels:
-                return int(key) % self.n_channels
-        elif isinstance(key, str):
-            if key in self.channels:
-                return self.channels.index(key)
-            if key.lstrip("-").isdigit():
-                return self.index(int(key))
-            # a unique suffix ("group/channel" written as "channel")
-            hits = [i for i, c in enumerate(self.channels) if c.split("/")[-1] == key]
-            if len(hits) == 1:
-                return hits[0]
-        raise ParameterError("channel", key, f"one of {', '.join(self.channels)}")
-
-    def channel(self, key: str | int) -> np.ndarray:
-        """The samples of one channel (by name or position)."""
-        return self.data[:, self.index(key)]
-
-    def select(self, keys: str | int | Sequence[str | int]) -> Signal:
-        """A :class:`Signal` with only the given channels, in that order."""
-        if isinstance(keys, (str, int)):
-            keys = [keys]
-        idx = [self.index(k) for k in keys]
-        return Signal(
-            self.data[:, idx],
-            self.fs,
-            tuple(self.channels[i] for i in idx),
-            tuple(self.units[i] for i in idx),
-            dict(self.metadata),
-        )
-
-    def to_xarray(self) -> Any:
-        """An ``xarray.DataArray`` with dims ``("time", "channel")`` and fs, units as attrs."""
-        import xarray as xr
-
-        return xr.DataArray(
-            self.data,
-            dims=("time", "channel"),
-            coords={
-                "time": self.time,
-                "channel": list(self.channels),
-                "unit": ("channel", list(self.units)),
-            },
-            name="signal",
-            attrs={
-                "fs": self.fs,
-                "time_units": "s",
-                **{k: v for k, v in self.metadata.items() if isinstance(v, (str, int, float))},
-            },
-        )
-
-    def to_pandas(self) -> Any:
-        """A ``pandas.DataFrame`` indexed by time [s], one column per channel."""
-        import pandas as pd
-
-        return pd.DataFrame(
-            self.data, index=pd.Index(self.time, name="time"), columns=list(self.channels)
-        )
+__all__ = ["Response"]
 
 
 _RESPONSE_UNITS = {
@@ -241,7 +112,7 @@ class Response:
 
     def spectrum(self, channel: str = "dte", *, window: str = "hann"):
         """Single-sided peak-amplitude spectrum of a channel: ``(frequency [Hz], amplitude)``."""
-        from .signal.spectrum import amplitude_spectrum
+        from ..signal.spectrum import amplitude_spectrum
 
         return amplitude_spectrum(self.channel(channel).astype(float), self.fs, window=window)
 
@@ -256,7 +127,7 @@ class Response:
 
     def summary(self, channel: str = "dte") -> dict[str, Any]:
         """RMS, peak, peak-to-peak, kurtosis and dominant frequencies of a channel (and the run)."""
-        from .signal.indicators import kurtosis
+        from ..signal.indicators import kurtosis
 
         x = self.channel(channel).astype(float)
         xc = x - x.mean()
@@ -351,6 +222,6 @@ class Response:
             The new figure (two panels, not registered with pyplot), or the one holding
             ``axes``; nothing is written (``fig.savefig``).
         """
-        from .plotting.dynamics import plot_response
+        from ..plotting.dynamics import plot_response
 
         return plot_response(self, channel=channel, **kwargs)
