@@ -21,8 +21,7 @@ public class, the numpydoc docstring is parsed (a small parser of its own, below
 Exempt: private names (a leading underscore; private parameters too), dunder methods,
 properties, the command line (``gearvib.cli``: its commands are documented by their ``--help``),
 objects defined outside gearvib, and functions and methods without parameters (beyond
-``self``/``cls``). The modules in :data:`PENDING` are not checked yet: ``test_pending_modules``
-counts their violations in its skip message.
+``self``/``cls``).
 """
 
 from __future__ import annotations
@@ -44,14 +43,23 @@ import pytest
 import gearvib
 
 #: The public modules walked, with the submodules that ``dir(gearvib)`` shows and those named in
-#: an ``__all__``. A module that is not there is left out (``plotting_dynamics`` and
-#: ``plotting_signal`` made way for the ``gearvib.plotting`` package).
+#: an ``__all__``; the dynamics' modules each own a concern and are documented one by one.
 PUBLIC_MODULES = (
     "gearvib.stiffness",
     "gearvib.signal",
     "gearvib.io",
     "gearvib.dynamics",
-    "gearvib.response",
+    "gearvib.dynamics.parameters",
+    "gearvib.dynamics.components",
+    "gearvib.dynamics.mesh",
+    "gearvib.dynamics.model",
+    "gearvib.dynamics.integrate",
+    "gearvib.dynamics.recording",
+    "gearvib.dynamics.steady",
+    "gearvib.dynamics.response",
+    "gearvib.dynamics.simulation",
+    "gearvib.dynamics.batch",
+    "gearvib.dynamics.adaptive",
     "gearvib.geometry",
     "gearvib.materials",
     "gearvib.units",
@@ -60,26 +68,11 @@ PUBLIC_MODULES = (
     "gearvib.config",
     "gearvib.standards",
     "gearvib.plotting",
-    "gearvib.plotting_dynamics",
-    "gearvib.plotting_signal",
 )
 
 #: Not walked: the command line's functions are typer commands, documented by their ``--help``.
 EXEMPT_MODULES = ("gearvib.cli",)
 
-# ---------------------------------------------------------------------------------------------
-# TEMPORARY: modules being rewritten while this test was written. Objects defined in them (or in
-# their submodules) are not checked; test_pending_modules counts their violations in its skip
-# message. TO BE REMOVED: document these modules, then delete each entry (and, once empty, this
-# set, its use in ``MODULES`` and ``test_pending_modules``).
-PENDING = {
-    "gearvib.dynamics",
-    "gearvib.response",
-    "gearvib.plotting",
-    "gearvib.plotting_dynamics",  # the old plotting modules, replaced by gearvib.plotting
-    "gearvib.plotting_signal",
-}
-# ---------------------------------------------------------------------------------------------
 
 #: Dimensionless float parameters, written without a unit (the brackets are for units): ratios,
 #: counts, factors, coefficients, tolerances, fractions. A bare name holds wherever it is used;
@@ -113,6 +106,9 @@ DIMENSIONLESS = {
     "RootCrack.start",
     "Pitting.band",
     "synthetic_gear_signal.fault",
+    # the friction weight: a load-weighted sign; a tooth count carried as a float
+    "DynamicModel.mesh_force_vector.a",
+    "KernelArgs.teeth",
 }
 #: Name endings of dimensionless parameters (``tip_radius_coefficient``, ``load_factor``).
 DIMENSIONLESS_SUFFIXES = (
@@ -454,10 +450,6 @@ def check_units(item: Item) -> list[str]:
     return problems
 
 
-def _pending(module: str) -> bool:
-    return any(module == p or module.startswith(p + ".") for p in PENDING)
-
-
 @functools.cache
 def _violations() -> tuple[dict[str, list[str]], dict[str, list[str]], dict[str, str]]:
     """Missing or stale parameters and missing units, by defining module, and the modules that
@@ -476,7 +468,7 @@ def _modules() -> list[str]:
     return sorted({item.module for item in items} | set(failed))
 
 
-MODULES = [m for m in _modules() if not _pending(m)]
+MODULES = list(_modules())
 
 
 @pytest.mark.parametrize("module", MODULES)
@@ -492,22 +484,6 @@ def test_float_parameters_have_units(module):
     if module in failed:
         pytest.skip("did not import (see test_parameters_documented)")
     assert not units[module], "\n".join(units[module])
-
-
-def test_pending_modules():
-    """TEMPORARY, with PENDING: counts the violations of the modules not yet checked."""
-    params, units, failed = _violations()
-    counts = []
-    for prefix in sorted(PENDING):
-        modules = [m for m in _modules() if m == prefix or m.startswith(prefix + ".")]
-        if not modules:
-            continue  # not there (any more)
-        n = sum(len(params[m]) + len(units[m]) for m in modules)
-        broken = [m for m in modules if m in failed]
-        counts.append(
-            f"{prefix}: {n}" + (f" ({', '.join(broken)} did not import)" if broken else "")
-        )
-    pytest.skip("pending rewrite, violations: " + ", ".join(counts))
 
 
 def test_public_api_is_walked():

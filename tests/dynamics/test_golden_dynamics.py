@@ -31,21 +31,21 @@ def golden():
 @pytest.mark.parametrize("label", ["healthy", "crack 1.5 mm 45 deg"])
 def test_reference_response_unchanged(golden, pair, faults_from_golden, label):
     n, harmonics = golden["samples"], golden["mesh_harmonics"]
-    ref = golden["cases"][label]
-    faults = faults_from_golden(ref["faults"])
+    case = golden["cases"][label]
+    faults = faults_from_golden(case["faults"])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gv.FittedRangeWarning)
         r = gv.simulate(pair, faults=faults, duration=golden["duration"])
-    assert r.settling_time == pytest.approx(ref["settling_time"], rel=1e-12)
+    assert r.settling_time == pytest.approx(case["settling_time"], rel=1e-12)
     acc = r.channel("acc_y_p")
     for name, now in (("dte", r.dte), ("mesh_force", r.mesh_force), ("acc_y_p", acc)):
-        was = np.asarray(ref[name])
+        was = np.asarray(case[name])
         np.testing.assert_allclose(now[:n], was, rtol=0, atol=1e-7 * np.ptp(was), err_msg=name)
-    assert np.sqrt(np.mean(acc**2)) == pytest.approx(ref["acc_y_p_rms"], rel=1e-7)
-    assert np.ptp(r.dte) == pytest.approx(ref["dte_ptp"], rel=1e-7)
+    assert np.sqrt(np.mean(acc**2)) == pytest.approx(case["acc_y_p_rms"], rel=1e-7)
+    assert np.ptp(r.dte) == pytest.approx(case["dte_ptp"], rel=1e-7)
     spec = np.abs(np.fft.rfft(acc)) / acc.size
     now_h = spec[69 * np.arange(1, harmonics + 1)]
-    was_h = np.asarray(ref["acc_y_p_mesh_harmonics"])
+    was_h = np.asarray(case["acc_y_p_mesh_harmonics"])
     np.testing.assert_allclose(now_h, was_h, rtol=0, atol=1e-7 * was_h.max())
 
 

@@ -67,8 +67,8 @@ for _name in COMMAND_MODULES:
 
 
 def _usage_errors() -> tuple[type[Exception], ...]:
-    """Click's base exception (usage errors, bad option values): typer vendors its own click
-    from version 0.22 on, earlier versions use click itself."""
+    """Click's base exception (usage errors, bad option values): recent typer vendors its own
+    click as ``typer._click``, older versions use click itself."""
     found = []
     for module in ("typer._click.exceptions", "click.exceptions"):
         try:

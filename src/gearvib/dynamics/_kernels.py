@@ -58,67 +58,101 @@ NO_BACK_FLANK = 1e300
 
 class MeshArgs(NamedTuple):
     """The mesh as the kernels take it: each pair's stiffness over its contact interval and the
-    geometry of the path of contact (SI units; :meth:`gearvib.dynamics.mesh.GearMesh.kernel_args`)."""
+    geometry of the path of contact (SI units; :meth:`gearvib.dynamics.mesh.GearMesh.kernel_args`).
 
-    #: stiffness [N/m] of each occurrence of a pair over its contact interval, on the table nodes
+    Attributes
+    ----------
+    contact_stiffness : ndarray
+        Stiffness [N/m] of each occurrence of a pair over its contact interval, on the table nodes.
+    last_node : int
+        Index of the last node of a contact interval.
+    delta : float
+        Node spacing [rad].
+    exit_angle : float
+        Pinion angle from a pair's entry to its exit [rad].
+    mesh_angle : float
+        Pinion angle of one mesh period [rad].
+    s_start, s_pitch : float
+        Distance along the line of action from T1 to the contact's start and to the pitch
+        point [m].
+    rbp : float
+        Pinion base radius [m].
+    line_length : float
+        Length of the line of action between the base-circle tangency points [m].
+    """
+
     contact_stiffness: np.ndarray
-    #: index of the last node of a contact interval
     last_node: int
-    #: node spacing [rad]
     delta: float
-    #: pinion angle from a pair's entry to its exit [rad]
     exit_angle: float
-    #: pinion angle of one mesh period [rad]
     mesh_angle: float
-    #: distance along the line of action of the contact's start and of the pitch point [m]
     s_start: float
     s_pitch: float
-    #: pinion base radius [m]
     rbp: float
-    #: length of the line of action between the base-circle tangency points [m]
     line_length: float
 
 
 class KernelArgs(NamedTuple):
-    """The model as the kernels take it (SI units; see :func:`~.integrate.kernel_args`)."""
+    """The model as the kernels take it (SI units; :func:`~.integrate.kernel_args`).
 
-    #: inverse of the diagonal mass matrix [1/kg, 1/(kg m^2)]
+    Attributes
+    ----------
+    minv : ndarray
+        Inverse of the diagonal mass matrix [1/kg, 1/(kg m^2)].
+    k_rows, k_cols, k_vals : ndarray
+        The constant stiffness K as (row, column, value) triples [N/m].
+    c_rows, c_cols, c_vals : ndarray
+        The constant damping C as (row, column, value) triples [N s/m].
+    force : ndarray
+        Constant generalised forces [N, N m].
+    mesh_index : ndarray
+        Indices of x_p, y_p, theta_p, x_g, y_g, theta_g among the DOFs.
+    rbp, rbg : float
+        Base radii of the pinion and the gear [m].
+    friction : float
+        Friction coefficient.
+    damping : float
+        Mesh damping c_m [N s/m].
+    backlash : float
+        Backlash [m], :data:`LINEAR` or :data:`NO_BACK_FLANK`.
+    mesh : MeshArgs
+        The mesh's contact intervals and geometry.
+    ste_amplitude, ste_order, ste_phase : ndarray
+        Static transmission error: amplitudes [m], mesh-harmonic orders, phases [rad].
+    teeth : float
+        Pinion teeth z1.
+    omega : float
+        Pinion speed [rad/s].
+    rigid_mode : ndarray
+        Rigid-body mode phi_r.
+    rigid_drive : ndarray
+        The drive's unit response, ``minv e_d / (phi_r . e_d)``.
+    rigid : bool
+        Whether the model has a rigid-body mode held by the drive.
+    """
+
     minv: np.ndarray
-    #: constant stiffness K as (row, column, value) [N/m]
     k_rows: np.ndarray
     k_cols: np.ndarray
     k_vals: np.ndarray
-    #: constant damping C as (row, column, value) [N s/m]
     c_rows: np.ndarray
     c_cols: np.ndarray
     c_vals: np.ndarray
-    #: constant generalised forces [N, N m]
     force: np.ndarray
-    #: indices of x_p, y_p, theta_p, x_g, y_g, theta_g among the DOFs
     mesh_index: np.ndarray
-    #: base radii [m]
     rbp: float
     rbg: float
-    #: friction coefficient
     friction: float
-    #: mesh damping c_m [N s/m]
     damping: float
-    #: backlash [m], :data:`LINEAR` or :data:`NO_BACK_FLANK`
     backlash: float
-    #: the mesh's contact intervals and geometry
     mesh: MeshArgs
-    #: static transmission error: amplitudes [m], mesh-harmonic orders, phases [rad]
     ste_amplitude: np.ndarray
     ste_order: np.ndarray
     ste_phase: np.ndarray
-    #: pinion teeth z1
     teeth: float
-    #: pinion speed [rad/s]
     omega: float
-    #: rigid-body mode phi_r and the drive's unit response minv e_d / (phi_r . e_d)
     rigid_mode: np.ndarray
     rigid_drive: np.ndarray
-    #: whether the model has a rigid-body mode held by the drive
     rigid: bool
 
 
@@ -131,21 +165,36 @@ class StepMaps(NamedTuple):
     with the maps takes one (2n x 2n) matrix-vector product a step instead of four evaluations
     of the equations of motion, and gives the same steps (:func:`step_maps_kernel`). Built by
     :func:`gearvib.dynamics.integrate.step_maps`.
+
+    Attributes
+    ----------
+    cls : ndarray
+        Class of each mesh period of the stiffness period.
+    pt : ndarray
+        Per class and step: P^T (x' = P x + r).
+    r : ndarray
+        Per class and step: r.
+    at0 : ndarray
+        Per class and step: the map of the state to the acceleration at the step's start.
+    c0 : ndarray
+        Per class and step: that acceleration's constant part.
+    ate : ndarray
+        Per class and step: the map of the new state to the acceleration at the step's end.
+    ce : ndarray
+        Per class and step: that acceleration's constant part.
+    rho : ndarray
+        The rigid-body coordinate is rho . q (zeros without a rigid mode).
+    urho : ndarray
+        The rigid mode, scaled so that rho . urho = 1 (zeros without one).
     """
 
-    #: class of each mesh period of the stiffness period
     cls: np.ndarray
-    #: per class and step: P^T (x' = P x + r)
     pt: np.ndarray
-    #: per class and step: r
     r: np.ndarray
-    #: per class and step: the start acceleration map and its constant
     at0: np.ndarray
     c0: np.ndarray
-    #: per class and step: the end acceleration map and its constant
     ate: np.ndarray
     ce: np.ndarray
-    #: rigid-body coordinate rho . q and its mode (rho . urho = 1); zeros without one
     rho: np.ndarray
     urho: np.ndarray
 

@@ -19,12 +19,21 @@ __all__ = ["RigidBody", "SpringDamper", "assemble"]
 
 @dataclass(frozen=True)
 class RigidBody:
-    """A rigid body: a diagonal mass matrix on its DOFs (masses [kg] or inertias [kg m^2])."""
+    """A rigid body: a diagonal mass matrix on its DOFs.
+
+    Parameters
+    ----------
+    dofs : tuple of str
+        Its DOF names.
+    masses : tuple of float
+        Mass [kg] or inertia [kg m^2] on each DOF.
+    """
 
     dofs: tuple[str, ...]
     masses: tuple[float, ...]
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M, C, K on :attr:`dofs`."""
         n = len(self.dofs)
         return np.diag(np.asarray(self.masses, float)), np.zeros((n, n)), np.zeros((n, n))
 
@@ -33,8 +42,16 @@ class RigidBody:
 class SpringDamper:
     """Springs and dampers between DOFs ``a[i]`` and ``b[i]`` (or the ground when ``b`` is None).
 
-    ``stiffness[i]`` [N/m] and ``damping[i]`` [N s/m] act on the relative displacement
-    ``q[a[i]] - q[b[i]]``.
+    Parameters
+    ----------
+    a : tuple of str
+        The DOFs on one side.
+    b : tuple of str or None
+        The DOFs on the other side, one per ``a`` (None: the ground).
+    stiffness : tuple of float
+        Stiffness [N/m] of each spring, on the relative displacement ``q[a[i]] - q[b[i]]``.
+    damping : tuple of float
+        Damping [N s/m] of each damper, on the relative velocity.
     """
 
     a: tuple[str, ...]
@@ -44,9 +61,11 @@ class SpringDamper:
 
     @property
     def dofs(self) -> tuple[str, ...]:
+        """The DOFs it acts on: ``a`` then ``b``."""
         return self.a + (self.b or ())
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M (zero), C, K on :attr:`dofs`."""
         na = len(self.a)
         n = len(self.dofs)
         m, c, k = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))

@@ -176,8 +176,19 @@ class GearMesh:
         return np.zeros((6, 6)), self.damping * vv, stiffness * vv
 
     def kernel_backlash(self, linear: bool = False) -> float:
-        """The backlash as the kernels take it: :data:`~._kernels.LINEAR` for the linear mesh
-        (or with ``linear``), :data:`~._kernels.NO_BACK_FLANK` for an infinite one."""
+        """The backlash as the kernels take it.
+
+        Parameters
+        ----------
+        linear : bool
+            Take the mesh as linear whatever its backlash.
+
+        Returns
+        -------
+        float
+            The backlash [m]; :data:`~._kernels.LINEAR` for the linear mesh,
+            :data:`~._kernels.NO_BACK_FLANK` for an infinite backlash.
+        """
         bl = self.backlash
         if bl is None or linear:
             return kn.LINEAR

@@ -167,6 +167,16 @@ class DynamicModel:
         The rigid-body rotation held at zero modal acceleration by the motor.
     drive_dof : int
         Index of the DOF the motor's corrective torque acts on (theta_p).
+    mesh_index : ndarray of int (6,)
+        Indices of x_p, y_p, theta_p, x_g, y_g, theta_g among ``dofs``.
+    load_torque : float
+        Gear (load) torque T_g [N m].
+    pair : GearPair
+        The gear pair.
+    parameters : DynamicParameters
+        The parameters the model was built with.
+    mesh_stiffness : MeshStiffness or None
+        The mesh stiffness the mesh was taken from (faults included).
     """
 
     dofs: tuple[str, ...]
@@ -328,7 +338,7 @@ class DynamicModel:
         Parameters
         ----------
         a : float
-            Friction weight A (the load-weighted sign of the sliding).
+            Friction weight A, the load-weighted sign of the sliding (dimensionless).
         bp, bg : float
             Friction moment arms B_p, B_g [m].
         """

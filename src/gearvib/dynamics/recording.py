@@ -55,6 +55,11 @@ PASS_EDGE, FINAL_PASS, FINAL_STOP = 0.55, 0.45, 0.55
 def halfband_stages(oversample: int = OVERSAMPLE) -> tuple[np.ndarray, ...]:
     """The half-band FIR stages taking ``oversample fs`` down to fs, highest rate first.
 
+    Parameters
+    ----------
+    oversample : int
+        Rate of the points, in multiples of fs (a power of two, >= 2).
+
     Each is a Kaiser-window half-band (odd length 4k + 3, unit gain at 0 Hz, exactly zero at
     even offsets from the centre) with :data:`STOPBAND_DB` of attenuation. The last stage, at
     2 fs, passes 0 .. 0.45 fs and stops 0.55 fs .. fs, as a measurement system's decimation
@@ -93,8 +98,23 @@ FLATNESS = 1e-4
 
 
 def recording_response(oversample: int, f, *, equalised: bool = True) -> np.ndarray:
-    """Gain of the anti-aliased recording at frequencies ``f`` [x fs]: the triangle average
-    (sinc^2), the half-band stages and (``equalised``) the equaliser at fs."""
+    """Gain of the anti-aliased recording: the triangle average (sinc^2), the half-band stages
+    and the equaliser at fs.
+
+    Parameters
+    ----------
+    oversample : int
+        Rate of the points, in multiples of fs (one of :data:`OVERSAMPLE_CHOICES`).
+    f : array_like
+        Frequencies, in multiples of fs.
+    equalised : bool
+        Include the equaliser.
+
+    Returns
+    -------
+    ndarray
+        The gain at ``f`` (real: every stage is zero-phase).
+    """
     f = np.asarray(f, float)
     gain = np.sinc(f / oversample) ** 2
     for i, h in enumerate(halfband_stages(oversample)):
@@ -112,7 +132,13 @@ def recording_response(oversample: int, f, *, equalised: bool = True) -> np.ndar
 def equaliser(oversample: int = OVERSAMPLE) -> np.ndarray:
     """A symmetric FIR at fs that inverts the triangle's droop and the stages' ripple over
     0 .. 0.45 fs (to :data:`FLATNESS`), by least squares on the cosine series; the shortest that
-    does, of 3 .. 41 taps."""
+    does, of 3 .. 41 taps.
+
+    Parameters
+    ----------
+    oversample : int
+        Rate of the points, in multiples of fs (one of :data:`OVERSAMPLE_CHOICES`).
+    """
     f = np.linspace(0.0, FINAL_PASS, 400)
     target = 1.0 / recording_response(oversample, f, equalised=False)
     # the transition band only bounded: towards the pass band's edge value, lightly weighted
@@ -132,7 +158,13 @@ def equaliser(oversample: int = OVERSAMPLE) -> np.ndarray:
 
 def filter_half_length(oversample: int = OVERSAMPLE) -> int:
     """Half-length of the whole anti-aliasing filter, in intervals at ``oversample fs``
-    (beside the triangle's own half-width of one interval)."""
+    (beside the triangle's own half-width of one interval).
+
+    Parameters
+    ----------
+    oversample : int
+        Rate of the points, in multiples of fs (one of :data:`OVERSAMPLE_CHOICES`).
+    """
     stages = sum((h.size - 1) // 2 * 2**i for i, h in enumerate(halfband_stages(oversample)))
     return stages + (equaliser(oversample).size - 1) // 2 * oversample
 

@@ -51,6 +51,8 @@ class Response:
         Sampling rate [Hz].
     metadata : dict
         Speed, torque, faults, step, settling time, periodicity error, wall time ...
+    model : DynamicModel or None
+        The model that was integrated.
     """
 
     time: np.ndarray
@@ -79,7 +81,7 @@ class Response:
 
     @property
     def sensor(self) -> str:
-        """The signal a casing accelerometer measures: ``acc_y_h`` with a housing, else ``acc_y_p``."""
+        """The channel a casing accelerometer measures: ``acc_y_h`` with a housing, else ``acc_y_p``."""
         return "acc_y_h" if "y_h" in self.dofs else "acc_y_p"
 
     def channel_names(self) -> list[str]:
@@ -90,7 +92,19 @@ class Response:
         return names
 
     def channel(self, name: str) -> np.ndarray:
-        """One channel by name: ``dte``, ``mesh_force``, ``acc_y_p``, ``vel_theta_g``, ``sensor`` ..."""
+        """One channel by name.
+
+        Parameters
+        ----------
+        name : str
+            A name of :meth:`channel_names` (``dte``, ``mesh_force``, ``acc_y_p``,
+            ``vel_theta_g`` ...) or ``sensor`` (:attr:`sensor`).
+
+        Returns
+        -------
+        ndarray (n_t,)
+            The samples, in the channel's SI unit (:meth:`unit`).
+        """
         if name == "sensor":
             name = self.sensor
         if name in _RESPONSE_UNITS:
@@ -101,7 +115,13 @@ class Response:
         raise ParameterError("channel", name, f"one of {', '.join(self.channel_names())}, sensor")
 
     def unit(self, name: str) -> str:
-        """The SI unit of a channel."""
+        """The SI unit of a channel.
+
+        Parameters
+        ----------
+        name : str
+            A name of :meth:`channel_names` or ``sensor``.
+        """
         if name == "sensor":
             name = self.sensor
         if name in _RESPONSE_UNITS:
@@ -111,13 +131,41 @@ class Response:
         return base + _KIND[kind][1]
 
     def spectrum(self, channel: str = "dte", *, window: str = "hann"):
-        """Single-sided peak-amplitude spectrum of a channel: ``(frequency [Hz], amplitude)``."""
+        """Single-sided peak-amplitude spectrum of a channel.
+
+        Parameters
+        ----------
+        channel : str
+            A name of :meth:`channel_names` (``dte``, ``mesh_force``, ``acc_y_p``,
+            ``vel_theta_g`` ...) or ``sensor``.
+        window : str
+            FFT window (a :func:`scipy.signal.get_window` name).
+
+        Returns
+        -------
+        frequency, amplitude : ndarray
+            Frequencies [Hz] and peak amplitudes in the channel's unit.
+        """
         from ..signal.spectrum import amplitude_spectrum
 
         return amplitude_spectrum(self.channel(channel).astype(float), self.fs, window=window)
 
     def dominant_frequencies(self, channel: str = "dte", count: int = 5) -> list[float]:
-        """The ``count`` strongest spectral peaks [Hz] (local maxima, strongest first)."""
+        """The strongest spectral peaks (local maxima of :meth:`spectrum`), strongest first.
+
+        Parameters
+        ----------
+        channel : str
+            A name of :meth:`channel_names` (``dte``, ``mesh_force``, ``acc_y_p``,
+            ``vel_theta_g`` ...) or ``sensor``.
+        count : int
+            How many peaks.
+
+        Returns
+        -------
+        list of float
+            Their frequencies [Hz].
+        """
         from scipy.signal import find_peaks
 
         f, a = self.spectrum(channel)
@@ -126,7 +174,22 @@ class Response:
         return [float(f[i]) for i in idx]
 
     def summary(self, channel: str = "dte") -> dict[str, Any]:
-        """RMS, peak, peak-to-peak, kurtosis and dominant frequencies of a channel (and the run)."""
+        """RMS, peak, peak-to-peak, kurtosis and dominant frequencies of a channel (and the run).
+
+        Parameters
+        ----------
+        channel : str
+            A name of :meth:`channel_names` (``dte``, ``mesh_force``, ``acc_y_p``,
+            ``vel_theta_g`` ...) or ``sensor``.
+
+        Returns
+        -------
+        dict
+            ``channel``, ``unit``, ``mean``, ``rms``, ``peak``, ``peak_to_peak``, ``kurtosis``,
+            ``dominant_frequencies`` [Hz], ``contact_loss_fraction``, ``samples``, ``fs`` [Hz]
+            and the run's speed, torque, mesh frequency, settling time, periodicity error and
+            wall time.
+        """
         from ..signal.indicators import kurtosis
 
         x = self.channel(channel).astype(float)
@@ -158,14 +221,20 @@ class Response:
         }
 
     def to_signal(self, names: Sequence[str] = ("dte", "mesh_force", "sensor")) -> Signal:
-        """A :class:`Signal` of some channels, for :mod:`gearvib.signal`."""
+        """A :class:`~gearvib.io.Signal` of some channels, for :mod:`gearvib.signal`.
+
+        Parameters
+        ----------
+        names : sequence of str
+            Channel names (:meth:`channel_names`, or ``sensor``).
+        """
         names = list(names)
         data = np.column_stack([self.channel(n).astype(float) for n in names])
         chans = tuple(self.sensor if n == "sensor" else n for n in names)
         return Signal(data, self.fs, chans, tuple(self.unit(n) for n in names), dict(self.metadata))
 
     def to_xarray(self) -> Any:
-        """An ``xarray.Dataset`` with every signal against ``time`` (and ``dof``)."""
+        """An ``xarray.Dataset`` with every channel against ``time`` (and ``dof``)."""
         import xarray as xr
 
         dof_units = [self.unit(f"disp_{d}") for d in self.dofs]
@@ -196,7 +265,7 @@ class Response:
         )
 
     def to_pandas(self) -> Any:
-        """A ``pandas.DataFrame`` indexed by time [s]: mesh signals and every DOF's motion."""
+        """A ``pandas.DataFrame`` indexed by time [s]: the mesh channels and every DOF's motion."""
         import pandas as pd
 
         cols = {n: np.asarray(getattr(self, n)) for n in _RESPONSE_UNITS}

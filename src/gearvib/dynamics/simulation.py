@@ -522,7 +522,13 @@ def _metadata(model: DynamicModel, sched, opt: RunOptions, plan, maps, periodici
 
 
 def faults_json(faults) -> str:
-    """The faults as JSON: a list of ``{"type": ..., field: value}`` (SI units), for databases."""
+    """The faults as JSON: a list of ``{"type": ..., field: value}`` (SI units), for databases.
+
+    Parameters
+    ----------
+    faults : sequence of ToothFault
+        The faults (dataclasses; anything else is recorded by its ``repr``).
+    """
     out = []
     for f in faults:
         if dataclasses.is_dataclass(f):
