@@ -13,7 +13,7 @@ Measured in the same run, on the reference pair at 1800 rpm and 20 N m:
   cracked, with the default anti-aliased recording and with point samples (``antialias=False``,
   what solve_ivp gives, used for the speed-up); the mesh stiffness is precomputed (it has its own
   benchmark) and timed apart. Also with the direct kernel alone (no step maps,
-  ``gearvib.dynamics.simulation.USE_STEP_MAPS = False``), the earlier default, same run, and
+  ``gearvib.dynamics.integrate.USE_STEP_MAPS = False``), the earlier default, same run, and
   with ``oversample=8``;
 * baseline: solve_ivp RK45 at the loosest rtol (of 1e-3 ... 1e-7) that reaches 1e-3 of the
   peak-to-peak DTE against the same DOP853 solution, time per simulated second;
@@ -43,8 +43,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _record import record  # noqa: E402
 
 import gearvib as gv  # noqa: E402
+from gearvib.dynamics import integrate as itg  # noqa: E402
 from gearvib.dynamics import simulate, simulate_batch, solve_adaptive, warmup  # noqa: E402
-from gearvib.dynamics import simulation as sim  # noqa: E402
 
 REPEATS = 5
 ACCURACY_SPAN = 0.1
@@ -125,7 +125,7 @@ def main() -> None:
             (speed_direct, {}, False),
             (speed_ov8, {"oversample": 8}, True),
         ):
-            sim.USE_STEP_MAPS = maps
+            itg.USE_STEP_MAPS = maps
             times = []
             for _ in range(REPEATS):
                 t0 = time.perf_counter()
@@ -134,7 +134,7 @@ def main() -> None:
             target[name] = min(times)
             if target is speed:
                 kernels[name] = r.metadata["kernel"]
-        sim.USE_STEP_MAPS = True
+        itg.USE_STEP_MAPS = True
 
     accuracy = {}
     for name, ms in cases.items():
@@ -189,14 +189,14 @@ def main() -> None:
         simulate_batch(batch_cases, pair=pair, duration=1.0, workers=cores_all, antialias=False)
         runs.append(time.perf_counter() - t0)
     batch_points = len(batch_cases) / min(runs)
-    sim.USE_STEP_MAPS = False
+    itg.USE_STEP_MAPS = False
     runs = []
     for _ in range(3):
         t0 = time.perf_counter()
         simulate_batch(batch_cases, pair=pair, duration=1.0, workers=cores_all)
         runs.append(time.perf_counter() - t0)
     batch_direct = len(batch_cases) / min(runs)
-    sim.USE_STEP_MAPS = True
+    itg.USE_STEP_MAPS = True
 
     parallelism = _machine_parallelism(os.cpu_count() or 1)
     meta = simulate(pair, mesh=healthy, duration=1.0).metadata

@@ -37,9 +37,9 @@ def test_housing_adds_dofs_and_couples_supports(pair, healthy):
 def test_mean_system_is_stable_and_torsion_positive(pair, healthy):
     """Derived from the mesh potential, K is positive semi-definite with one rigid mode.
 
-    With the reference study's printed signs taken literally (y with +R_bg theta_g and
-    I_g theta_g'' = -T_g + F_p R_bg), the gear's torsion row would carry -k_m R_bg^2: check that
-    ours carries +k_m R_bg^2 and that every eigenvalue is >= 0.
+    With the signs printed in *Modeling and Fault Analysis of Spur Gear Dynamics* taken literally
+    (y with +R_bg theta_g and I_g theta_g'' = -T_g + F_p R_bg), the gear's torsion row would
+    carry -k_m R_bg^2: check that ours carries +k_m R_bg^2 and that every eigenvalue is >= 0.
     """
     m = build_model(pair, healthy, speed_rpm=1800)
     mm, _, k = m.linear_matrices()

@@ -63,7 +63,9 @@ def test_energy_ratio_slf_nb4():
     tsa = np.cos(Z * TH) * (1 + m * np.cos(TH)) + 0.1 * np.cos(5 * TH)
     d = gv.signal.difference_signal(tsa, Z)
     y = gv.signal.regular_signal(tsa, Z)
-    assert gv.signal.energy_ratio(d, y) == pytest.approx(0.1, rel=1e-9)  # rms 0.1/sqrt2 over 1/sqrt2
+    assert gv.signal.energy_ratio(d, y) == pytest.approx(
+        0.1, rel=1e-9
+    )  # rms 0.1/sqrt2 over 1/sqrt2
     sd = math.sqrt(0.5 + 2 * (m / 2) ** 2 / 2 + 0.01 / 2)
     assert gv.signal.sideband_level_factor(tsa, Z) == pytest.approx(m / sd, rel=1e-9)
     assert gv.signal.sideband_index(tsa, Z) == pytest.approx(m / 2, rel=1e-9)
@@ -95,9 +97,15 @@ def test_na4_history_and_star():
     res_var = float(np.var(gv.signal.residual_signal(tsa, Z)))
     ci = gv.signal.indicators_from_tsa(tsa, Z, residual_variances=prev)
     assert ci["NA4*"] == pytest.approx(ci["NA4"], rel=1e-12)
-    assert ci["NA4"] < gv.signal.kurtosis(gv.signal.residual_signal(tsa, Z))  # history variance is larger
-    locked = gv.signal.indicators_from_tsa(tsa, Z, residual_variances=prev, baseline_variance=res_var)
-    assert locked["NA4*"] == pytest.approx(gv.signal.kurtosis(gv.signal.residual_signal(tsa, Z)), rel=1e-12)
+    assert ci["NA4"] < gv.signal.kurtosis(
+        gv.signal.residual_signal(tsa, Z)
+    )  # history variance is larger
+    locked = gv.signal.indicators_from_tsa(
+        tsa, Z, residual_variances=prev, baseline_variance=res_var
+    )
+    assert locked["NA4*"] == pytest.approx(
+        gv.signal.kurtosis(gv.signal.residual_signal(tsa, Z)), rel=1e-12
+    )
 
 
 def test_energy_operator_of_white_noise_is_nine():

@@ -106,4 +106,3 @@ def assemble(components: Sequence, dofs: Sequence[str]) -> tuple[np.ndarray, ...
         cg[np.ix_(idx, idx)] += c
         kg[np.ix_(idx, idx)] += k
     return mg, cg, kg
-

@@ -127,8 +127,6 @@ class Schedule:
         return float(self.dphi.min() / self.omega)
 
 
-
-
 def highest_frequency(model) -> float:
     """Highest natural angular frequency [rad/s] of the model with the largest mesh stiffness.
 

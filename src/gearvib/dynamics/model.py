@@ -16,7 +16,7 @@ Coordinates and signs (the convention, stated once)
        pinion centre (x_p, y_p)
 
 The same frame drawn to scale: ``docs/figures/model_convention.png``
-(:func:`gearvib.plotting_dynamics.plot_model`, ``python examples/model_figure.py``).
+(:func:`gearvib.plotting.plot_model`, ``python examples/model_figure.py``).
 
 ``y`` runs along the line of action from the pinion's base-circle tangency point T1 towards
 the gear's, T2; ``x`` is normal to it, pointing from the pinion centre O1 towards the LOA; both
@@ -34,10 +34,12 @@ with :math:`F_p = k_m (\delta - e) + c_m (\dot\delta - \dot e)`:
     m_p \ddot y_p + \dots &= -F_p, & I_p \ddot\theta_p &= T_p - R_{bp} F_p + M_{fp}, \\
     m_g \ddot y_g + \dots &= +F_p, & I_g \ddot\theta_g &= R_{bg} F_p - T_g + M_{fg}.
 
-The reference study prints :math:`y = y_p + R_{bp}\theta_p - y_g + R_{bg}\theta_g` with
+The study this model follows (*Modeling and Fault Analysis of Spur Gear Dynamics*, section 1)
+prints :math:`y = y_p + R_{bp}\theta_p - y_g + R_{bg}\theta_g` with
 :math:`I_g\ddot\theta_g = -T_g + F_p R_{bg}`; taken together these give the gear's torsion a
-negative mesh stiffness (see ``PHYSICS.md``). Here the gear angle enters :math:`\delta` with a
-minus sign, which is the same physics with :math:`\theta_g` in the gear's turning sense.
+negative mesh stiffness (the :math:`\theta_g` term of :math:`R_{bg} F_p` is
+:math:`+k_m R_{bg}^2 \theta_g`). Here the gear angle enters :math:`\delta` with a minus sign,
+which is the same physics with :math:`\theta_g` in the gear's turning sense.
 
 Friction. Each pair in contact carries the normal load :math:`N_j = F_p k_j / k_m` (the load
 shared in proportion to the pair stiffnesses). The pinion flank slides relative to the gear flank
@@ -54,8 +56,8 @@ tangency point to the contact point, :math:`s_j = R_{bp}\tan\alpha_w + H_j` for 
     M_{fg} = +\sum_j f N_j \operatorname{sgn}(H_j)\,(R_{bg}\tan\alpha_w - H_j),
 
 each by virtual work of the friction force at the contact point. The friction power
-:math:`\Omega_p M_{fp} + \Omega_g M_{fg}` is :math:`-\sum f N_j |v_{s,j}| \le 0`. (The reference
-study writes :math:`F_f (R_{bp}\tan\beta - H)` for the pinion; its H runs the other way and its
+:math:`\Omega_p M_{fp} + \Omega_g M_{fg}` is :math:`-\sum f N_j |v_{s,j}| \le 0`. (The study
+writes :math:`F_f (R_{bp}\tan\beta - H)` for the pinion; its H runs the other way and its
 moment sign is not derived.) Friction acts on the drive flank only; its direction is taken from
 the nominal sliding velocity (the vibratory velocities are negligible beside it).
 
@@ -70,7 +72,7 @@ friction it supplies the friction losses. The vibratory coordinates then never d
 Mesh stiffness. :math:`k_m` is taken from a :class:`~gearvib.stiffness.MeshStiffness` (faults
 included) at the nominal pinion angle :math:`\theta = \Omega t` (constant speed; the torsional
 vibration, micro-radians, is negligible beside the table's resolution). Each tooth pair's
-stiffness is interpolated linearly between the table's nodes inside its own contact window, whose
+stiffness is interpolated linearly between the table's nodes inside its own contact interval, whose
 ends (entry at the gear tip, exit at the pinion tip) are taken from the geometry exactly, so the
 jumps of :math:`k_m` fall on the exact single/double contact boundaries rather than on table
 nodes. The integrator puts a step boundary on every table node and on every jump (see
@@ -381,8 +383,8 @@ def build_model(
 
     References
     ----------
-    Kahraman & Singh (1991), https://doi.org/10.1016/0022-460X(91)90527-Q; the reference study,
-    section 1.
+    Kahraman & Singh (1991), https://doi.org/10.1016/0022-460X(91)90527-Q; *Modeling and Fault
+    Analysis of Spur Gear Dynamics*, section 1.
     """
     if not isinstance(pair, GearPair):
         raise ParameterError("pair", type(pair).__name__, "a gearvib.GearPair")

@@ -143,7 +143,6 @@ class StaticTransmissionError:
         return e, ed
 
 
-
 @dataclass(frozen=True)
 class Housing:
     """A housing (or bearing pedestal) carrying both gears' supports: x and y DOFs ``x_h, y_h``.
@@ -181,7 +180,6 @@ class Housing:
         object.__setattr__(self, "damping", c)
 
 
-
 def _pair_of(value, name: str) -> tuple[float, float]:
     if np.ndim(value) == 0:
         return (float(value), float(value))
@@ -189,7 +187,6 @@ def _pair_of(value, name: str) -> tuple[float, float]:
     if len(v) != 2:
         raise ParameterError(name, value, "one number or (x, y)")
     return v
-
 
 
 @dataclass(frozen=True)
@@ -292,4 +289,3 @@ class DynamicParameters:
     def replace(self, **changes) -> DynamicParameters:
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
-

@@ -258,14 +258,14 @@ def simulate(
         decimation filter. The band 0.45 .. 0.5 fs is its transition band, as on such a
         system.
         Without it the signals are sampled at points, and the broadband content of the
-        stiffness jumps (above fs / 2) folds into the band: for the reference pair at 51.2 kHz a
+        stiffness jumps (above fs / 2) folds into the band: for the study's pair at 51.2 kHz a
         line at 51,200 - 74 x 690 = 140 Hz, in the pinion acceleration 40 times the mesh line.
         Default: on, except with an explicit ``start`` state (recorded from exactly that state).
     oversample : {4, 8, 16, 32}
         Rate of the points the triangle averages are taken from, in multiples of ``fs``
         (default 4). The triangle rejects the broadband content of the stiffness jumps well
         but not perfectly near multiples of ``oversample fs``, from where it folds into the
-        band: for the reference pair's accelerations, lines below 0.45 fs that are not mesh
+        band: for the study's pair's accelerations, lines below 0.45 fs that are not mesh
         harmonics reach 3.5e-4 of the largest harmonic at 4, 3.6e-5 at 8 and 4.9e-6 at 16
         (at a quarter and three quarters more time). Interval averages (a box) left 2.9e-3 at 4.
     **overrides
@@ -573,7 +573,7 @@ def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
             f"{where}: the pinion ran ahead of the gear, through a gap in the contact (a missing "
             "or broken tooth under load), so far that the next tooth pair would touch before its "
             "contact interval opens, which this model does not represent; lower the torque (the "
-            "reference pair with a missing tooth runs to about 5 N m with backlash=50e-6)"
+            "study's pair with a missing tooth runs to about 5 N m with backlash=50e-6)"
         )
     raise IntegrationError(
         f"{where} plus the backlash: after losing contact the teeth moved apart freely, with no "

@@ -23,6 +23,7 @@ https://doi.org/10.1016/j.engfailanal.2014.05.018
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Sequence
@@ -123,13 +124,16 @@ class _LoadGeometry:
 
 
 def _load_geometry(gear: Gear, r: np.ndarray, order: int, breaks=((), ())) -> _LoadGeometry:
-    # The same gear is loaded at the same radii again and again (every tooth of a gear, healthy
-    # and faulty, every call on one pair): keep the last few per profile.
+    key = np.ascontiguousarray(r, dtype=float).tobytes()
+    return _load_geometry_at(gear, key, order, (tuple(breaks[0]), tuple(breaks[1])))
+
+
+# The same gear is loaded at the same radii again and again (every tooth of a gear, healthy and
+# faulty, every call on one pair): a pure function of its arguments, cached.
+@functools.lru_cache(maxsize=32)
+def _load_geometry_at(gear: Gear, radii: bytes, order: int, breaks: tuple) -> _LoadGeometry:
+    r = np.frombuffer(radii, dtype=float)
     prof = gear.profile
-    key = (order, r.tobytes(), tuple(breaks[0]), tuple(breaks[1]))
-    cache = prof.__dict__.setdefault("_loads", {})
-    if key in cache:
-        return cache[key]
     t_c = gear.roll_parameter(r)
     h_c, y_c = prof.involute_point(t_c)
     alpha = t_c - gear.base_half_angle
@@ -137,11 +141,7 @@ def _load_geometry(gear: Gear, r: np.ndarray, order: int, breaks=((), ())) -> _L
         t_c, order, fillet_breaks=breaks[0], involute_breaks=breaks[1]
     )
     u_f = y_c - h_c * np.tan(alpha) - gear.root_radius
-    geo = _LoadGeometry(t_c, h_c, y_c, alpha, u_f, fillet, involute)
-    if len(cache) >= 8:
-        cache.pop(next(iter(cache)))
-    cache[key] = geo
-    return geo
+    return _LoadGeometry(t_c, h_c, y_c, alpha, u_f, fillet, involute)
 
 
 def _sections(gear: Gear, geo: _LoadGeometry, faulty: FaultyTooth | None):
