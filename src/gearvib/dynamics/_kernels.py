@@ -18,6 +18,13 @@ function                   what it computes
                            the anti-aliased recording's filter loops
 ========================== ===============================================================
 
+Performance notes, measured (``benchmarks/bench_revision.py``): numba's reference counting makes
+some seemingly free refactorings cost several times the step. Arrays taken out of a tuple inside
+a branch, a nested tuple (``a.mesh``) taken out at every call, and arrays passed on to an
+inlined helper (the RK4 stages, the dense output) each doubled to quadrupled the direct
+kernel's time, so the kernels take such arrays out once, at their top, and keep the RK4 step
+and the dense output written out in their bodies.
+
 The equations, signs and friction model are documented in :mod:`gearvib.dynamics.model`, the
 step grid in :mod:`gearvib.dynamics.integrate` and the recording in
 :mod:`gearvib.dynamics.recording`.
@@ -283,14 +290,6 @@ def ste(a, phi):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def terms(a, mcm, phi, side):
-    """The mesh terms at offset ``phi`` of mesh period ``mcm``: ``(k, A, B_p, B_g, e, e')``."""
-    k, fa, bp, bg = mesh_eval(a.mesh, mcm, phi, side)
-    e, ed = ste(a, phi)
-    return k, fa, bp, bg, e, ed
-
-
-@nb.njit(cache=True, nogil=True, inline="always")
 def contact_force(k, d, dd, cm, backlash):
     """The contact law: mesh force F_p [N] and the normal load that carries friction.
 
@@ -328,7 +327,8 @@ def contact_force_many(k, d, dd, cm, backlash):
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def accel(a, f0, q, qd, t, force, acc):
-    """Accelerations ``acc`` from the state (q, q') with mesh terms ``t`` (:func:`terms`) and
+    """Accelerations ``acc`` from the state (q, q') with mesh terms ``t`` (``k, A, B_p, B_g``
+    of :func:`mesh_eval` and ``e, e'`` of :func:`ste`) and
     constant forces ``f0``; returns the mesh force F_p [N]. ``force`` is work space."""
     k, fa, fbp, fbg, e, ed = t
     n = q.size
@@ -368,9 +368,11 @@ def accel(a, f0, q, qd, t, force, acc):
     minv = a.minv
     for i in range(n):
         acc[i] = minv[i] * force[i]
+    # arrays taken out of the tuple outside the branch: inside it numba's reference counting
+    # costs three times the whole evaluation
+    phir = a.rigid_mode
+    ur = a.rigid_drive
     if a.rigid:
-        phir = a.rigid_mode
-        ur = a.rigid_drive
         s = 0.0
         for i in range(n):
             s += phir[i] * force[i]
@@ -388,7 +390,7 @@ def derivative(a, mcm, phi, x):
     qd = x[n:].copy()
     force = np.empty(n)
     acc = np.empty(n)
-    accel(a, a.force, q, qd, terms(a, mcm, phi, 0.0), force, acc)
+    accel(a, a.force, q, qd, mesh_eval(a.mesh, mcm, phi, 0.0) + ste(a, phi), force, acc)
     out = np.empty(2 * n)
     out[:n] = qd
     out[n:] = acc
@@ -417,71 +419,6 @@ def hermite(to, ta, h):
     )
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
-def dense_output(out, out_idx, out_stop, t_out0, dt_out, ta, tb, h, q0, v0, a0, q1, v1, a1):
-    """Write the output rows of the step [ta, tb] (times ``t_out0 + i dt_out`` from row
-    ``out_idx``) by cubic Hermite interpolation of q (from q, q') and of q' (from q', q''), and
-    q'' as the latter's derivative when ``out`` has the columns for it; returns the next row."""
-    n = q0.size
-    with_acc = out.shape[1] >= 3 * n  # [q, q'] only: the anti-aliased recording
-    while out_idx < out_stop:
-        to = t_out0 + out_idx * dt_out
-        if to > tb + 1e-9 * h:
-            break
-        h00, h10, h01, h11, d00, d10, d01, d11 = hermite(to, ta, h)
-        for j in range(n):
-            out[out_idx, j] = h00 * q0[j] + h10 * h * v0[j] + h01 * q1[j] + h11 * h * v1[j]
-            out[out_idx, n + j] = h00 * v0[j] + h10 * h * a0[j] + h01 * v1[j] + h11 * h * a1[j]
-        if with_acc:
-            for j in range(n):
-                out[out_idx, 2 * n + j] = (
-                    d00 * v0[j] + d10 * h * a0[j] + d01 * v1[j] + d11 * h * a1[j]
-                )
-        out_idx += 1
-    return out_idx
-
-
-@nb.njit(cache=True, nogil=True, inline="always")
-def rk4_step(a, q, qd, a0, h, mid, end, ws):
-    """One classical RK4 step of length ``h`` [s] from (q, q') with acceleration ``a0`` at the
-    start and mesh terms ``mid``, ``end`` at the middle and the end: the new state goes to rows
-    ``ws[0]`` (q) and ``ws[1]`` (q'); returns the sum of |q| (for the runaway guard)."""
-    n = q.size
-    qn = ws[0]
-    vn = ws[1]
-    force = ws[2]
-    a2 = ws[3]
-    a3 = ws[4]
-    a4 = ws[5]
-    q2 = ws[6]
-    v2 = ws[7]
-    q3 = ws[8]
-    v3 = ws[9]
-    q4 = ws[10]
-    v4 = ws[11]
-    f0 = a.force
-    hh = 0.5 * h
-    for j in range(n):
-        q2[j] = q[j] + hh * qd[j]
-        v2[j] = qd[j] + hh * a0[j]
-    accel(a, f0, q2, v2, mid, force, a2)
-    for j in range(n):
-        q3[j] = q[j] + hh * v2[j]
-        v3[j] = qd[j] + hh * a2[j]
-    accel(a, f0, q3, v3, mid, force, a3)
-    for j in range(n):
-        q4[j] = q[j] + h * v3[j]
-        v4[j] = qd[j] + h * a3[j]
-    accel(a, f0, q4, v4, end, force, a4)
-    h6 = h / 6.0
-    bad = 0.0
-    for j in range(n):
-        qn[j] = q[j] + h6 * (qd[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j])
-        vn[j] = qd[j] + h6 * (a0[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j])
-        bad += abs(qn[j])
-    return bad
-
-
 @nb.njit(cache=True, nogil=True)
 def kernel(a, x, mc0, n_mesh, phi0, dphi, brk, t_out0, dt_out, out, out_idx, out_stop, qmax, first_side):  # fmt: skip
     """Integrate ``n_mesh`` mesh periods from mesh count ``mc0``; x = [q, q'] updated in place.
@@ -494,16 +431,31 @@ def kernel(a, x, mc0, n_mesh, phi0, dphi, brk, t_out0, dt_out, out, out_idx, out
     (sum of |q| not below ``qmax``) at ``time``.
     """
     n = a.minv.size
-    nocc = a.mesh.contact_stiffness.shape[0]
+    with_acc = out.shape[1] >= 3 * n  # [q, q'] only: the anti-aliased recording
+    g = a.mesh
+    nocc = g.contact_stiffness.shape[0]
     ns = phi0.size
     omega = a.omega
-    mesh = a.mesh.mesh_angle
+    mesh = g.mesh_angle
+    f0 = a.force
     q = x[:n].copy()
     qd = x[n:].copy()
-    ws = np.empty((12, n))
-    force = ws[2]
+    # the work arrays are locals here, not passed on in tuples: a tuple of arrays passed to an
+    # inlined function costs numba's reference counting several times the step itself
+    qn = np.empty(n)
+    vn = np.empty(n)
     a0 = np.empty(n)
+    a2 = np.empty(n)
+    a3 = np.empty(n)
+    a4 = np.empty(n)
     ae = np.empty(n)
+    q2 = np.empty(n)
+    v2 = np.empty(n)
+    q3 = np.empty(n)
+    v3 = np.empty(n)
+    q4 = np.empty(n)
+    v4 = np.empty(n)
+    force = np.empty(n)
     need_start = True
     side0 = first_side
     for im in range(n_mesh):
@@ -517,22 +469,55 @@ def kernel(a, x, mc0, n_mesh, phi0, dphi, brk, t_out0, dt_out, out, out_idx, out
             ta = (base + pa) / omega
             tb = (base + pa + dp) / omega
             if need_start:
-                accel(a, a.force, q, qd, terms(a, mcm, pa, side0), force, a0)
+                accel(a, f0, q, qd, mesh_eval(g, mcm, pa, side0) + ste(a, pa), force, a0)
                 side0 = 1.0
             else:
                 for j in range(n):
                     a0[j] = ae[j]
-            mid = terms(a, mcm, pa + 0.5 * dp, 0.0)
-            end = terms(a, mcm, pa + dp, -1.0)
-            bad = rk4_step(a, q, qd, a0, h, mid, end, ws)
+            mid = mesh_eval(g, mcm, pa + 0.5 * dp, 0.0) + ste(a, pa + 0.5 * dp)
+            end = mesh_eval(g, mcm, pa + dp, -1.0) + ste(a, pa + dp)
+            # the classical RK4 step
+            hh = 0.5 * h
+            for j in range(n):
+                q2[j] = q[j] + hh * qd[j]
+                v2[j] = qd[j] + hh * a0[j]
+            accel(a, f0, q2, v2, mid, force, a2)
+            for j in range(n):
+                q3[j] = q[j] + hh * v2[j]
+                v3[j] = qd[j] + hh * a2[j]
+            accel(a, f0, q3, v3, mid, force, a3)
+            for j in range(n):
+                q4[j] = q[j] + h * v3[j]
+                v4[j] = qd[j] + h * a3[j]
+            accel(a, f0, q4, v4, end, force, a4)
+            h6 = h / 6.0
+            bad = 0.0
+            for j in range(n):
+                qn[j] = q[j] + h6 * (qd[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j])
+                vn[j] = qd[j] + h6 * (a0[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j])
+                bad += abs(qn[j])
             if not (bad < qmax):
                 return 1, out_idx, tb
-            qn = ws[0]
-            vn = ws[1]
-            accel(a, a.force, qn, vn, end, force, ae)
-            out_idx = dense_output(
-                out, out_idx, out_stop, t_out0, dt_out, ta, tb, h, q, qd, a0, qn, vn, ae
-            )
+            accel(a, f0, qn, vn, end, force, ae)
+            # dense output: cubic Hermite on [ta, tb] (written out, as in kernel_linear: passed
+            # to an inlined function, the six arrays would cost numba's reference counting half
+            # the step's time; a real call costs as much)
+            while out_idx < out_stop:
+                to = t_out0 + out_idx * dt_out
+                if to > tb + 1e-9 * h:
+                    break
+                h00, h10, h01, h11, d00, d10, d01, d11 = hermite(to, ta, h)
+                for j in range(n):
+                    out[out_idx, j] = h00 * q[j] + h10 * h * qd[j] + h01 * qn[j] + h11 * h * vn[j]
+                    out[out_idx, n + j] = (
+                        h00 * qd[j] + h10 * h * a0[j] + h01 * vn[j] + h11 * h * ae[j]
+                    )
+                if with_acc:
+                    for j in range(n):
+                        out[out_idx, 2 * n + j] = (
+                            d00 * qd[j] + d10 * h * a0[j] + d01 * vn[j] + d11 * h * ae[j]
+                        )
+                out_idx += 1
             for j in range(n):
                 q[j] = qn[j]
                 qd[j] = vn[j]
@@ -587,6 +572,7 @@ def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce):
     n2 = 2 * n
     na = n2 + 1
     ns = phi0.size
+    g = a.mesh
     zero = np.zeros(n)
     q = np.empty(n)
     qd = np.empty(n)
@@ -604,7 +590,7 @@ def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce):
         h = dp / a.omega
         side = 1.0 if (i == 0 or brk[i - 1]) else -1.0
         for f_s, ph, sd in ((f_0, pa, side), (f_m, pa + 0.5 * dp, 0.0), (f_b, pa + dp, -1.0)):
-            accel_map(a, terms(a, mcm, ph, sd), zero, q, qd, force, acc, f_s)
+            accel_map(a, mesh_eval(g, mcm, ph, sd) + ste(a, ph), zero, q, qd, force, acc, f_s)
         # M_next = F (I + c M_prev), with M1 = F0
         for dst, fm, src, cf in ((m2, f_m, f_0, 0.5 * h), (m3, f_m, m2, 0.5 * h), (m4, f_b, m3, h)):
             for rr in range(na):
@@ -655,6 +641,7 @@ def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out,
     n = n2 // 2
     nocc = cls.size
     ns = phi0.size
+    with_acc = out.shape[1] >= 3 * n
     xv = x.copy()
     xn = np.empty(n2)
     a0 = np.empty(n)
@@ -701,10 +688,27 @@ def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out,
                         a0[j] += u0[c, j] * xc
                         ae[j] += u1[c, j] * yc
                 ta = (base + pa) / omega
-                out_idx = dense_output(
-                    out, out_idx, out_stop, t_out0, dt_out, ta, tb, h,
-                    xv[:n], xv[n:], a0, xn[:n], xn[n:], ae,
-                )  # fmt: skip
+                while out_idx < out_stop:
+                    to = t_out0 + out_idx * dt_out
+                    if to > tb + 1e-9 * h:
+                        break
+                    h00, h10, h01, h11, d00, d10, d01, d11 = hermite(to, ta, h)
+                    for j in range(n):
+                        out[out_idx, j] = (
+                            h00 * xv[j] + h10 * h * xv[n + j] + h01 * xn[j] + h11 * h * xn[n + j]
+                        )
+                        out[out_idx, n + j] = (
+                            h00 * xv[n + j] + h10 * h * a0[j] + h01 * xn[n + j] + h11 * h * ae[j]
+                        )
+                    if with_acc:
+                        for j in range(n):
+                            out[out_idx, 2 * n + j] = (
+                                d00 * xv[n + j]
+                                + d10 * h * a0[j]
+                                + d01 * xn[n + j]
+                                + d11 * h * ae[j]
+                            )
+                    out_idx += 1
             for j in range(n2):
                 xv[j] = xn[j]
     for j in range(n2):
