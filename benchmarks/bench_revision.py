@@ -9,7 +9,8 @@ the numba kernels up first (compiled into its own cache folder) and then times, 
 
 * ``gv.simulate`` of one simulated second of the study's pair at 1800 rpm and 20 N m, healthy and
   with the 1.5 mm root crack, default recording (mesh stiffness precomputed);
-* the same with point samples (``antialias=False``);
+* the same with point samples (``antialias=False``), and the cracked pair with a backlash of
+  50 um (nonlinear: the direct kernel, where the other runs take the linear model's step maps);
 * ``gv.simulate_batch`` of 8 one-second cases on all cores (simulated seconds per second);
 * ``gv.mesh_stiffness`` of the cracked pair.
 
@@ -50,6 +51,7 @@ t_mesh = time.perf_counter() - t0
 healthy = gv.mesh_stiffness(pair)
 gv.simulate(pair, mesh=healthy, duration=0.1)  # compile or load the kernels
 gv.simulate(pair, mesh=cracked, duration=0.1, antialias=False)
+gv.simulate(pair, mesh=cracked, duration=0.1, backlash=5e-5)
 out = {"mesh_stiffness_crack": t_mesh}
 for name, ms in (("healthy", healthy), ("crack", cracked)):
     for label, kw in (("", {}), ("_points", {"antialias": False})):
@@ -62,6 +64,13 @@ for name, ms in (("healthy", healthy), ("crack", cracked)):
         if not label:
             out[f"digest_{name}"] = [float(np.sum(r.dte)), float(np.sum(r.mesh_force)),
                                      r.dte[:64].tobytes().hex(), r.mesh_force[:64].tobytes().hex()]
+times = []
+for _ in range(repeats):  # backlash: nonlinear, the direct kernel
+    t0 = time.perf_counter()
+    r = gv.simulate(pair, mesh=cracked, duration=1.0, backlash=5e-5)
+    times.append(time.perf_counter() - t0)
+out["simulate_crack_backlash"] = min(times)
+out["digest_backlash"] = [r.dte[:64].tobytes().hex(), r.mesh_force[:64].tobytes().hex()]
 cases = [{"mesh": healthy if i % 2 == 0 else cracked, "torque": 10.0 + 5 * i,
           "speed_rpm": 1500.0 + 100 * i} for i in range(8)]
 runs = []
@@ -79,6 +88,7 @@ TIMES = (
     "simulate_crack",
     "simulate_healthy_points",
     "simulate_crack_points",
+    "simulate_crack_backlash",
     "mesh_stiffness_crack",
 )
 RATES = ("batch_rate",)
@@ -141,7 +151,10 @@ def main() -> None:
             subprocess.run(["git", "worktree", "remove", "--force", str(base)], cwd=ROOT)
     new, old = results["this tree"], results[rev]
     same = all(
-        n[f"digest_{c}"] == o[f"digest_{c}"] for n in new for o in old for c in ("healthy", "crack")
+        n[f"digest_{c}"] == o[f"digest_{c}"]
+        for n in new
+        for o in old
+        for c in ("healthy", "crack", "backlash")
     )
     rows = {}
     for key in TIMES + RATES:

@@ -171,3 +171,77 @@ def test_top_level_is_curated():
     assert set(dir(gearvib)) >= names
     for name in sorted(names):
         assert getattr(gearvib, name) is not None
+
+
+#: What each part of the package may import (besides itself), as CONTRIBUTING.md's map says:
+#: the foundations below everything, then stiffness, examples, readers, plotting, signal
+#: analysis, dynamics, and the configuration and command line on top.
+FOUNDATIONS = ("errors", "units", "materials", "geometry")
+MAY_IMPORT = {
+    "errors": (),
+    "units": ("errors",),
+    "materials": ("errors",),
+    "geometry": ("errors", "materials"),
+    "standards": FOUNDATIONS,
+    "stiffness": (*FOUNDATIONS, "plotting.stiffness"),
+    "examples": (*FOUNDATIONS, "stiffness"),
+    "io": ("errors",),
+    "plotting": (*FOUNDATIONS, "examples"),
+    "signal": (*FOUNDATIONS, "plotting.signal"),
+    "dynamics": (*FOUNDATIONS, "stiffness", "examples", "io", "signal", "plotting.dynamics"),
+    "config": (*FOUNDATIONS, "stiffness", "examples"),
+    "cli": ("*",),
+    "__main__": ("cli",),
+    "": (*FOUNDATIONS, "stiffness", "examples"),  # the package's __init__ (the rest is lazy)
+}
+#: The dynamics' modules, each importing only those before it.
+DYNAMICS_ORDER = (
+    "parameters",
+    "components",
+    "_kernels",
+    "mesh",
+    "model",
+    "integrate",
+    "recording",
+    "steady",
+    "response",
+    "simulation",
+    "batch",
+    "adaptive",
+)
+
+
+def _part(module: str) -> str:
+    rest = module.removeprefix("gearvib").removeprefix(".")
+    return rest.split(".")[0]
+
+
+def _allowed(module: str, target: str) -> bool:
+    part, tpart = _part(module), target.removeprefix("gearvib.")
+    if tpart.split(".")[0] == part and part:
+        return True
+    rules = MAY_IMPORT[part]
+    return "*" in rules or any(tpart == r or tpart.startswith(r + ".") for r in rules)
+
+
+def test_each_part_imports_only_what_the_map_allows():
+    graph = import_graph()
+    assert {_part(m) for m in graph} <= set(MAY_IMPORT), "a new part: add it to the map"
+    bad = sorted(f"{m} -> {t}" for m, ts in graph.items() for t in ts if not _allowed(m, t))
+    assert not bad, "imports outside CONTRIBUTING.md's map:\n" + "\n".join(bad)
+
+
+def test_the_dynamics_modules_import_downward():
+    graph = import_graph()
+    names = {f"gearvib.dynamics.{m}" for m in DYNAMICS_ORDER}
+    assert names == {m for m in graph if m.startswith("gearvib.dynamics.")}
+    for i, mod in enumerate(DYNAMICS_ORDER):
+        above = {f"gearvib.dynamics.{m}" for m in DYNAMICS_ORDER[:i]}
+        inner = {t for t in graph[f"gearvib.dynamics.{mod}"] if t.startswith("gearvib.dynamics")}
+        assert inner <= above, f"dynamics.{mod} imports {sorted(inner - above)}, not above it"
+
+
+def test_the_map_check_can_fail():
+    assert not _allowed("gearvib.io", "gearvib.signal.tsa")
+    assert not _allowed("gearvib.stiffness.mesh", "gearvib.dynamics")
+    assert _allowed("gearvib.signal.analysis", "gearvib.plotting.signal")
