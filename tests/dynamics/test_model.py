@@ -101,24 +101,6 @@ def test_stiffness_matches_table_at_nodes(pair, healthy):
     assert np.allclose(k, healthy.stiffness, rtol=1e-10, atol=0)
 
 
-@pytest.mark.parametrize(
-    ("kwargs", "name"),
-    [
-        ({"support_stiffness": -1.0}, "stiffness_x"),
-        ({"support_stiffness": 0.0}, "stiffness_x"),
-        ({"support_damping": -5.0}, "damping_x"),
-        ({"friction": 0.8}, "friction"),
-        ({"mesh_damping_ratio": -0.1}, "mesh_damping_ratio"),
-        ({"mesh_damping": -1.0}, "mesh_damping"),
-        ({"backlash": -1e-6}, "backlash"),
-    ],
-)
-def test_bad_parameters_name_themselves(kwargs, name):
-    with pytest.raises(ParameterError, match=name) as info:
-        DynamicParameters(**kwargs)
-    assert "expected" in str(info.value)
-
-
 def test_bad_speed_torque_and_masses(pair, healthy):
     with pytest.raises(ParameterError, match="speed_rpm"):
         build_model(pair, healthy, speed_rpm=0.0)

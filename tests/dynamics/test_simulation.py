@@ -53,3 +53,40 @@ def test_faults_are_recorded_as_json(pair):
     assert got[0]["depth"] == 1.5e-3 and got[1]["seed"] == 3 and got[1]["area_fraction"] == 0.05
     assert json.loads(r.to_xarray().attrs["faults_json"]) == got
     assert json.loads(simulate(pair, duration=0.05).metadata["faults_json"]) == []
+
+
+BAD_OPTIONS = [
+    ({"fs": 100.0}, "fs"),
+    ({"duration": 0.001}, "duration"),
+    ({"settle": -1.0}, "settle"),
+    ({"oversample": 5}, "oversample"),
+    ({"start": "warm"}, "start"),
+    ({"settle_tolerance": 2.0}, "settle_tolerance"),
+    ({"step_factor": 3.0}, "step_factor"),
+    ({"antialias": "yes"}, "antialias"),
+]
+
+
+@pytest.mark.parametrize(("kwargs", "name"), BAD_OPTIONS)
+def test_options_are_checked_before_any_work(pair, monkeypatch, kwargs, name):
+    """A bad option fails before the mesh stiffness (the first costly step) is computed."""
+    from gearvib.dynamics import simulation
+
+    def too_late(*args, **kw):
+        raise AssertionError("the mesh stiffness was computed before the options were checked")
+
+    monkeypatch.setattr(simulation, "mesh_stiffness", too_late)
+    with pytest.raises(ParameterError, match=name):
+        simulate(pair, **kwargs)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), BAD_OPTIONS)
+def test_simulate_and_simulate_model_check_alike(pair, healthy, kwargs, name):
+    """Both entry points go through one check: the same error, word for word."""
+    model = build_model(pair, healthy)
+    with pytest.raises(ParameterError) as from_pair:
+        simulate(pair, mesh=healthy, **kwargs)
+    with pytest.raises(ParameterError) as from_model:
+        simulate_model(model, **kwargs)
+    assert str(from_pair.value) == str(from_model.value)
+    assert name in str(from_pair.value)

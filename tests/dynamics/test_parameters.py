@@ -1,0 +1,71 @@
+"""Parameters of the dynamic model (:mod:`gearvib.dynamics.parameters`): validation, the
+literature defaults as the one source of defaults, the transmission error's one evaluator."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from gearvib.dynamics import LITERATURE_DEFAULTS, DynamicParameters, StaticTransmissionError
+from gearvib.dynamics import _kernels as kn
+from gearvib.errors import ParameterError
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"support_stiffness": -1.0}, "stiffness_x"),
+        ({"support_stiffness": 0.0}, "stiffness_x"),
+        ({"support_damping": -5.0}, "damping_x"),
+        ({"friction": 0.8}, "friction"),
+        ({"mesh_damping_ratio": -0.1}, "mesh_damping_ratio"),
+        ({"mesh_damping": -1.0}, "mesh_damping"),
+        ({"backlash": -1e-6}, "backlash"),
+    ],
+)
+def test_bad_parameters_name_themselves(kwargs, name):
+    with pytest.raises(ParameterError, match=name) as info:
+        DynamicParameters(**kwargs)
+    assert "expected" in str(info.value)
+
+
+def test_defaults_are_the_literature_values():
+    fields = {f.name: f.default for f in dataclasses.fields(DynamicParameters)}
+    for name, (value, _unit, source) in LITERATURE_DEFAULTS.items():
+        assert fields[name] == value, name
+        assert source  # each default says where it comes from
+    p = DynamicParameters()
+    assert p.support_stiffness == (LITERATURE_DEFAULTS["support_stiffness"][0],) * 2
+
+
+def test_transmission_error_value_and_rate():
+    """e = sum a_k cos(k z1 theta + phi_k); at constant speed e' = de/dtheta * omega (checked
+    by a central difference), and the kernels' compiled series gives the same values."""
+    ste = StaticTransmissionError((2e-6, 5e-7), (0.3, -1.1))
+    z1, omega = 23, 188.5
+    th = np.linspace(0.0, 0.5, 201)
+    e, ed = ste.evaluate(th, z1, omega)
+    expected = 2e-6 * np.cos(z1 * th + 0.3) + 5e-7 * np.cos(2 * z1 * th - 1.1)
+    np.testing.assert_allclose(e, expected, rtol=0, atol=1e-18)
+    np.testing.assert_array_equal(ste.value(th, z1), e)
+    d = 1e-7
+    num = (ste.value(th + d, z1) - ste.value(th - d, z1)) / (2 * d) * omega
+    np.testing.assert_allclose(ed, num, rtol=1e-6, atol=1e-12)
+    amp, order, phase = ste.arrays()
+    args = kn.KernelArgs(
+        *[np.zeros(1)] * 9, 0.0, 0.0, 0.0, 0.0, kn.LINEAR,
+        kn.MeshArgs(np.zeros((1, 2)), 1, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0),
+        amp, order, phase, float(z1), omega, np.zeros(1), np.zeros(1), False,
+    )  # fmt: skip
+    compiled = np.array([kn.ste(args, t) for t in th])
+    np.testing.assert_allclose(compiled[:, 0], e, rtol=0, atol=1e-18)
+    np.testing.assert_allclose(compiled[:, 1], ed, rtol=1e-12, atol=1e-15)
+
+
+def test_no_transmission_error_is_zero():
+    e, ed = StaticTransmissionError().evaluate(np.arange(5.0), 23, 100.0)
+    assert np.all(e == 0) and np.all(ed == 0)
+    with pytest.raises(ParameterError, match="phases"):
+        StaticTransmissionError((1e-6,), (0.1, 0.2))
