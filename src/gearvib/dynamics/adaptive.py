@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -25,6 +26,14 @@ from .integrate import IntegrationError, kernel_args
 from .model import DynamicModel
 
 __all__ = ["solve_adaptive"]
+
+
+def _entry_point(dispatcher, *example):
+    """The compiled function for the argument types of ``example``, called without numba's
+    per-call type dispatch (which, for a named tuple, costs more than the evaluation itself)."""
+    dispatcher(*example)  # compile, or load from the cache
+    compiled = dispatcher.overloads.get(tuple(numba.typeof(v) for v in example))
+    return dispatcher if compiled is None else compiled.entry_point
 
 
 def solve_adaptive(
@@ -85,6 +94,7 @@ def solve_adaptive(
         pts = np.unique(np.concatenate([mesh.break_angles(), [mesh.mesh_angle]]))
     pts = pts[np.concatenate([[True], np.diff(pts) > 1e-7 * delta])]
     pts[-1] = mesh.mesh_angle
+    derivative = _entry_point(kn.derivative, args, 0, 0.0, np.zeros(2 * n))
     n_out = int(round(duration * fs))
     t_out = np.arange(n_out) / fs
     qo = np.empty((n_out, n))
@@ -103,7 +113,7 @@ def solve_adaptive(
 
             def rhs(t, xx, mc=mc, mcm=mcm, lo=lo, hi=hi):
                 phi = min(max(omega * t - mc * mesh.mesh_angle, lo), hi)
-                return kn.derivative(args, mcm, phi, xx)
+                return derivative(args, mcm, float(phi), np.ascontiguousarray(xx, dtype=float))
 
             sel_hi = np.searchsorted(t_out, tb, side="right")
             need = j < n_out and t_out[j] <= tb
