@@ -1,5 +1,6 @@
 """Shared test configuration: ``--runslow`` enables tests marked ``slow``; headless figures; the
-``pair`` fixture (the reference pair) and the ``cli`` fixture (the command line in-process).
+``pair`` fixture (the reference pair), its ``healthy`` mesh stiffness and the ``cli`` fixture
+(the command line in-process).
 
 Measured data are found by ``tests/signal/test_real_data.py`` (``GEARVIB_DATA``, see there)."""
 
@@ -27,6 +28,18 @@ def pair():
     import gearvib as gv
 
     return gv.examples.reference_pair()
+
+
+@pytest.fixture(scope="session")
+def healthy(pair):
+    """The reference pair's healthy mesh stiffness (one revolution, 64 points per mesh period)."""
+    import warnings
+
+    import gearvib as gv
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", gv.FittedRangeWarning)
+        return gv.mesh_stiffness(pair)
 
 
 @pytest.fixture(scope="session")

@@ -1,15 +1,12 @@
-"""Fixtures of the dynamics tests: the study's pair's mesh stiffness, healthy and with
-synthetic tooth faults, and a model with a constant mesh stiffness."""
+"""Fixtures of the dynamics tests: the study's pair's mesh stiffness with synthetic tooth faults
+(the healthy one is in ``tests/conftest.py``), and a model with a constant mesh stiffness."""
 
 from __future__ import annotations
 
 import dataclasses
-import warnings
 
 import numpy as np
 import pytest
-
-import gearvib as gv
 
 
 def reduce_tooth(ms, factor: float, tooth: int = 0, span: tuple[float, float] = (0.0, 1.0)):
@@ -55,13 +52,6 @@ def _amp_at(resp, channel: str, freq: float) -> float:
 def amp_at():
     """A function: ``amp_at(response, channel, f)``, the boxcar spectrum's amplitude nearest f."""
     return _amp_at
-
-
-@pytest.fixture(scope="session")
-def healthy(pair):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return gv.mesh_stiffness(pair)
 
 
 @pytest.fixture(scope="session")

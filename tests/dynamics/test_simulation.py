@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 import gearvib as gv
-from gearvib import mesh_stiffness
 from gearvib.dynamics import (
     build_model,
     simulate,
@@ -37,8 +36,8 @@ def test_bad_inputs_fail_clearly(pair, healthy):
         simulate(pair, mesh=healthy, duration=0.04, start=np.zeros(3))
 
 
-def test_assembled_model_also_refuses_fs_below_twice_the_mesh_frequency(pair):
-    model = build_model(pair, mesh_stiffness(pair), speed_rpm=1800, torque=20)
+def test_assembled_model_also_refuses_fs_below_twice_the_mesh_frequency(pair, healthy):
+    model = build_model(pair, healthy, speed_rpm=1800, torque=20)
     with pytest.raises(ParameterError, match="fs = 100"):
         simulate_model(model, fs=100.0)
 

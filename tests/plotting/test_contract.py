@@ -28,9 +28,8 @@ UNIT = re.compile(r"\[[^\]]+\]")
 
 
 @pytest.fixture(scope="module")
-def results():
+def results(pair):
     """One of each result, small: 16 positions per mesh period, 0.05 s simulated."""
-    pair = gv.examples.reference_pair()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         healthy = gv.mesh_stiffness(pair, points_per_mesh=16)
