@@ -1,8 +1,19 @@
 """Sampled signals (:class:`Signal`) and the readers and writers of measured vibration data.
 
-A :class:`Signal` is sampled channels with their rate, names and units: what every reader here
-returns and what the signal analysis (:mod:`gearvib.signal`) consumes, one channel at a time.
-Every reader returns a :class:`Signal`: ``data`` of shape (n_samples,
+Public names
+    Signal
+        Sampled channels with their rate, names, units and metadata.
+    read_signal, SIGNAL_FORMATS
+        Read any supported file, chosen by its ending.
+    read_csv, read_mat, read_wav, read_tdms, read_uff, read_netcdf
+        One reader per format (gearvib's own NetCDF and Zarr output included).
+    write_csv
+        Write a :class:`Signal` as CSV with its rate and units in the header.
+    DataFileError
+        A file that cannot be read as a signal.
+
+A :class:`Signal` is what every reader here returns and what the signal analysis
+(:mod:`gearvib.signal`) consumes, one channel at a time: ``data`` of shape (n_samples,
 n_channels), the sampling rate ``fs`` [Hz], channel names and units, and metadata. The sampling
 rate comes from, in order: the ``fs`` argument, the file (a header field, a ``fs``/``dt``
 variable, a TDMS ``wf_increment``, a UFF abscissa increment, the WAV header), or an evenly spaced

@@ -1,6 +1,20 @@
-"""Mesh stiffness by the potential energy method (:mod:`.energy` terms, :mod:`.mesh` assembly,
-:mod:`.faults` tooth faults; :mod:`.adaptive`, not imported here, the slow adaptive-quadrature
-cross-check of the tests and benchmarks)."""
+"""Mesh stiffness by the potential energy method.
+
+Public names
+    mesh_stiffness, MeshStiffness (:mod:`.mesh`)
+        The mesh stiffness over the rotation, the sum over the tooth pairs in contact.
+    pair_stiffness, tooth_compliance, TERMS (:mod:`.mesh`)
+        One tooth pair's stiffness; one tooth's compliance, term by term.
+    energy (:mod:`.energy`)
+        One function per compliance term: bending, shear, axial compression, Hertzian contact,
+        fillet foundation.
+    ToothFault, RootCrack, Pit, Pitting, Spall, Chipping, BrokenTooth, MissingTooth,
+    FAULT_TYPES (:mod:`.faults`)
+        Tooth faults, by what they do to the tooth's sections.
+
+:mod:`.adaptive` (not imported here) is the slow adaptive-quadrature cross-check of the tests
+and benchmarks.
+"""
 
 from . import energy, faults
 from .faults import (
