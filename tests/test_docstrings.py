@@ -46,6 +46,7 @@ import gearvib
 #: an ``__all__``; the dynamics' modules each own a concern and are documented one by one.
 PUBLIC_MODULES = (
     "gearvib.stiffness",
+    "gearvib.stiffness.adaptive",
     "gearvib.signal",
     "gearvib.io",
     "gearvib.dynamics",
@@ -82,6 +83,7 @@ EXEMPT_MODULES = ("gearvib.cli",)
 DIMENSIONLESS = {
     # tolerances, fractions and counts
     "rtol",
+    "epsrel",
     "atol",
     "tol",
     "tolerance",

@@ -245,3 +245,18 @@ def test_the_map_check_can_fail():
     assert not _allowed("gearvib.io", "gearvib.signal.tsa")
     assert not _allowed("gearvib.stiffness.mesh", "gearvib.dynamics")
     assert _allowed("gearvib.signal.analysis", "gearvib.plotting.signal")
+
+
+def test_names_of_the_former_top_level_still_work_with_a_deprecation():
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert gearvib.na4 is gearvib.signal.na4
+        assert gearvib.write_csv is gearvib.io.write_csv
+        assert gearvib.pair_stiffness is gearvib.stiffness.pair_stiffness
+    assert len(caught) == 3 and all(w.category is DeprecationWarning for w in caught)
+    assert "gearvib.signal.na4" in str(caught[0].message)
+    with pytest.raises(AttributeError, match="no attribute 'nosuch'"):
+        _ = gearvib.nosuch
+    assert "na4" not in dir(gearvib)

@@ -95,11 +95,38 @@ __all__ = [
 ]
 
 
+#: Names the top level held before it was curated, and where they live now.
+_MOVED = {"STEEL": "materials", "ToothProfile": "geometry"}
+_MOVED_FROM = ("stiffness", "signal", "io")  # every name of their __all__
+
+
+def _moved(name: str):
+    """The module a name of the former top level lives in now, or None."""
+    if name.startswith("__"):
+        return None
+    if name in _MOVED:
+        return _MOVED[name]
+    for mod in _MOVED_FROM:
+        if name in getattr(_importlib.import_module(f".{mod}", __name__), "__all__", ()):
+            return mod
+    return None
+
+
 def __getattr__(name: str):
     if name in _LAZY_NAMES:
         value = getattr(_importlib.import_module(f".{_LAZY_NAMES[name]}", __name__), name)
     elif name in _SUBMODULES:
         value = _importlib.import_module(f".{name}", __name__)
+    elif (home := _moved(name)) is not None:
+        import warnings
+
+        warnings.warn(
+            f"gearvib.{name} is gearvib.{home}.{name}: the top level holds the names a user "
+            "types first (gearvib.__all__); this alias will be removed",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(_importlib.import_module(f".{home}", __name__), name)
     else:
         raise AttributeError(f"module 'gearvib' has no attribute {name!r}")
     globals()[name] = value

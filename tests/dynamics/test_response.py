@@ -40,3 +40,10 @@ def test_response_object(pair, healthy, tmp_path):
         warnings.simplefilter("ignore")
         fig = r.plot("dte")
     assert len(fig.axes) == 2
+
+
+def test_signal_is_a_deprecated_name_of_channel(pair, healthy):
+    r = simulate(pair, mesh=healthy, duration=0.04)
+    with pytest.warns(DeprecationWarning, match="channel"):
+        old = r.signal("dte")
+    assert np.array_equal(old, r.channel("dte"))

@@ -63,6 +63,9 @@ BAD_OPTIONS = [
     ({"settle_tolerance": 2.0}, "settle_tolerance"),
     ({"step_factor": 3.0}, "step_factor"),
     ({"antialias": "yes"}, "antialias"),
+    ({"start": np.zeros(5)}, "start"),
+    ({"start": np.full(12, np.nan)}, "start"),
+    ({"start": np.zeros(12), "settle": 0.0}, "antialias"),
 ]
 
 

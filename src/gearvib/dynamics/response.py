@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -113,6 +114,22 @@ class Response:
         if kind in _KIND and dof in self.dofs:
             return getattr(self, _KIND[kind][0])[:, self.dofs.index(dof)]
         raise ParameterError("channel", name, f"one of {', '.join(self.channel_names())}, sensor")
+
+    def signal(self, name: str) -> np.ndarray:
+        """Deprecated name of :meth:`channel` ("signal" names :mod:`gearvib.signal` and
+        :class:`~gearvib.io.Signal` only).
+
+        Parameters
+        ----------
+        name : str
+            As in :meth:`channel`.
+        """
+        warnings.warn(
+            "Response.signal(name) is Response.channel(name); this alias will be removed",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.channel(name)
 
     def unit(self, name: str) -> str:
         """The SI unit of a channel.

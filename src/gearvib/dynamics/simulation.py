@@ -112,6 +112,7 @@ def check_run_options(
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
     oversample: int = recording.OVERSAMPLE,
+    n_dofs: int | None = None,
 ) -> RunOptions:
     """Check the options of a run against the pinion's speed, before any work.
 
@@ -126,6 +127,8 @@ def check_run_options(
         Pinion teeth z1 (the mesh frequency is ``teeth * shaft_hz``).
     duration, fs, step, step_factor, start, settle, settle_tolerance, antialias, oversample
         As in :func:`simulate`.
+    n_dofs : int, optional
+        DOFs of the model, to check an explicit ``start`` state's size.
 
     Returns
     -------
@@ -135,6 +138,15 @@ def check_run_options(
     explicit = not isinstance(start, str)
     if not explicit and start not in START_CHOICES:
         raise ParameterError("start", start, "'periodic', 'static' or a state array")
+    if explicit:
+        try:
+            x = np.asarray(start, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise ParameterError("start", start, "'periodic', 'static' or a state array") from None
+        size = "2 n" if n_dofs is None else str(2 * n_dofs)
+        if (n_dofs is not None and x.size != 2 * n_dofs) or not np.all(np.isfinite(x)):
+            bad = f"{x.size} values" + ("" if np.all(np.isfinite(x)) else ", not all finite")
+            raise ParameterError("start", bad, f"{size} finite values [q, q']")
     if settle is not None:
         settle = check_range("settle", settle, 0.0, 1e5, low_inclusive=True, unit="s")
     if antialias is None:
@@ -150,6 +162,15 @@ def check_run_options(
     if antialias:
         low = mesh_hz / recording.FINAL_PASS
         fs = check_range("fs", fs, low, 1e7, low_inclusive=True, high_inclusive=True, unit="Hz")
+        if explicit and not settle:
+            # the filter's lead-in needs time integrated before the first sample
+            lead = (recording.filter_half_length(oversample) + 2.0) / (oversample * fs)
+            raise ParameterError(
+                "antialias",
+                True,
+                "False with an explicit start state, or a settle time of at least "
+                f"{math.ceil(lead * mesh_hz) / mesh_hz:.3g} s",
+            )
     else:
         fs = check_range("fs", fs, 2.0 * mesh_hz, 1e7, high_inclusive=True, unit="Hz")
     duration = check_range("duration", duration, 0.0, 1e5, unit="s")
@@ -305,6 +326,7 @@ def simulate(
         params = dataclasses.replace(params, **overrides)
     speed_rpm = check_range("speed_rpm", speed_rpm, 0.0, 1e5, high_inclusive=True, unit="rpm")
     options = check_run_options(
+        n_dofs=6 if params.housing is None else 8,
         shaft_hz=speed_rpm / 60.0,
         teeth=pair.pinion.teeth,
         duration=duration,
@@ -359,6 +381,7 @@ def simulate_model(
     if not isinstance(model, DynamicModel):
         raise ParameterError("model", type(model).__name__, "a gearvib.dynamics.DynamicModel")
     options = check_run_options(
+        n_dofs=model.n,
         shaft_hz=model.omega / (2 * math.pi),
         teeth=model.pair.pinion.teeth,
         duration=duration,
@@ -517,7 +540,7 @@ def _metadata(model: DynamicModel, sched, opt: RunOptions, plan, maps, periodici
         "kernel": kernel,
         "settling_time": plan.settling_time,
         "periodicity_error": periodicity,
-        "stiffness_period": mesh.occurrences * mesh.mesh_angle / omega,
+        "stiffness_period": mesh.occurrences * (mesh.mesh_angle / omega),
     }
 
 

@@ -32,7 +32,7 @@ def plot_mesh_stiffness(
     Parameters
     ----------
     ms : MeshStiffness
-        The result to plot (drawn first, as the reference).
+        The result to plot (drawn first, as the baseline).
     ax : matplotlib Axes, optional
         Where to draw (default: a new figure).
     others : sequence of MeshStiffness

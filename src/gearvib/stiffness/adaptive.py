@@ -33,6 +33,27 @@ def adaptive_tooth_compliance(
     With ``foundation=True`` the (closed-form) fillet-foundation term of a healthy tooth is added
     to the mapping. With ``faulty`` (a :class:`~gearvib.stiffness.faults.FaultyTooth`) the
     sections are the faulty tooth's, evaluated point by point.
+
+    Parameters
+    ----------
+    gear : Gear
+        The gear whose tooth is loaded.
+    radius : float
+        Contact radius on the involute [m].
+    epsrel : float
+        Relative tolerance of :func:`scipy.integrate.quad`.
+    foundation : bool
+        Add the fillet-foundation term of a healthy tooth (closed form).
+    faulty : FaultyTooth, optional
+        The faults on this tooth (default: a healthy tooth).
+    combined : bool
+        Integrate the bending, shear and axial energies as one ``"beam"`` term (one quadrature
+        instead of three).
+
+    Returns
+    -------
+    dict of str to float
+        Compliance [m/N] of each term.
     """
     prof = gear.profile
     t_c = float(gear.roll_parameter(radius))

@@ -55,6 +55,7 @@ def tooth_compliance(
     warn: bool = True,
     faulty: FaultyTooth | None = None,
     face_overlap: tuple[float, float] | None = None,
+    window: tuple[float, float] | None = None,
 ) -> dict[str, np.ndarray]:
     """Compliance terms [m/N] of a tooth of ``gear`` loaded at contact radii ``radius`` [m].
 
@@ -80,7 +81,19 @@ def tooth_compliance(
     face_overlap : tuple of float or None
         ``(start, end)`` of the part of the face that meets the mate, from the face's edge [m]
         (``None``: the whole face).
+    window : tuple of float or None
+        Deprecated name of ``face_overlap`` [m] ("window" is the data window of signal
+        processing only).
     """
+    if window is not None:
+        warnings.warn(
+            "tooth_compliance(window=) is tooth_compliance(face_overlap=); the old name will be "
+            "removed",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        if face_overlap is None:
+            face_overlap = window
     r = np.asarray(radius, dtype=float)
     lo, hi = gear.form_radius, gear.tip_radius
     if not np.all((r >= lo * (1 - 1e-12)) & (r <= hi * (1 + 1e-12))):
