@@ -10,12 +10,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ._output import write
+
 
 def save_figure(fig: Any, path: Path, *, dpi: int) -> Path:
-    """Write ``fig`` to ``path`` (format from the suffix), creating its folder; return ``path``."""
+    """Write ``fig`` to ``path`` (format from the suffix), creating its folder, under a
+    temporary name renamed when complete; return ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
-    return path
+    return write(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
 
 
 def save_analysis_figures(

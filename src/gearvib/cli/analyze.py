@@ -2,26 +2,17 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
+
+from ._output import json_text, prepare_folder
 
 
 def register(app: typer.Typer) -> None:
     app.command("analyze")(analyze)
-
-
-def _clean(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_clean(x) for x in v]
-    return v
 
 
 def analyze(
@@ -79,6 +70,8 @@ def analyze(
         )
     if tacho is not None and shaft_hz is not None:
         raise ParameterError("--tacho/--shaft-hz", "both", "one speed source")
+    if plot:
+        prepare_folder(out)  # before the analysis
     paths = list(files or [])
     history_r: list[float] = []
     history_e: list[float] = []
@@ -102,16 +95,24 @@ def analyze(
         history_r.append(vr)
         history_e.append(ve)
         summaries.append((summary, result))
+    if plot:  # every file read and analysed before the first figure is written
+        from ._figures import save_analysis_figures
+
+        for summary, result in summaries:
+            stem = Path(summary["figures"][0]).name.rsplit("_", 1)[0]
+            save_analysis_figures(result, out, stem=stem, unit=summary.get("_unit"))
     if as_json:
-        payload = [s for s, _ in summaries]
-        typer.echo(
-            json.dumps(
-                _clean(payload[0] if len(payload) == 1 else payload), indent=2, allow_nan=False
-            )
-        )
+        payload = [{k: v for k, v in s.items() if not k.startswith("_")} for s, _ in summaries]
+        typer.echo(json_text(payload[0] if len(payload) == 1 else payload))
         return
     for summary, result in summaries:
         _print_one(summary, result)
+
+
+def _figure_kinds() -> tuple[str, ...]:
+    from ..plotting.signal import ANALYSIS_FIGURES
+
+    return tuple(ANALYSIS_FIGURES)
 
 
 def _analyze_one(
@@ -173,10 +174,8 @@ def _analyze_one(
     )
     figures = []
     if plot:
-        from ._figures import save_analysis_figures
-
         stem = file.name.split(".")[0] if file else "synthetic"
-        figures = save_analysis_figures(result, out, stem=stem, unit=unit)
+        figures = [out / f"{stem}_{kind}.png" for kind in _figure_kinds()]
     summary = {
         "file": str(file) if file else None,
         "channel": name,
@@ -185,6 +184,7 @@ def _analyze_one(
         "figures": [str(p) for p in figures],
         "_source": source,
         "_rate": rate,
+        "_unit": unit,
     }
     table = result.sidebands
     summary["sidebands"] = {
@@ -214,7 +214,8 @@ def _print_one(summary, result):
     )
     width = max(len(k) for k in result.indicators)
     for k, v in result.indicators.items():
-        typer.echo(f"  {k:<{width}}  {v:.6g}")
+        shown = f"{v:.6g}" if math.isfinite(v) else "undefined (not defined for this input)"
+        typer.echo(f"  {k:<{width}}  {shown}")
     first = table[table["harmonic"] == 1]
     typer.echo(f"sidebands of 1 x mesh ({table.attrs['relative_to']}):")
     for r in first.itertuples():

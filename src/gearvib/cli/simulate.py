@@ -12,7 +12,6 @@ tables with a ``type`` key.
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Annotated
 import typer
 
 from ..errors import ParameterError, check_range
+from ._output import json_text, prepare_folder, write, written
 
 
 def register(app: typer.Typer) -> None:
@@ -187,6 +187,7 @@ def simulate(
     def value(key: str):
         return flags[key] if flags.get(key) is not None else getattr(sc, key)
 
+    prepare_folder(out)  # before the simulation, which may take minutes
     try:
         speed_v = parse_quantity(value("speed"), "speed", named("speed"))  # rad/s
         speed_rpm = check_range(
@@ -236,24 +237,17 @@ def simulate(
         resp.channel(sig)  # a bad name fails here, before anything is written
     except ParameterError as exc:
         raise _renamed(exc, named, config) from None
-    if out.exists() and not out.is_dir():
-        raise ParameterError("--out", str(out), "a folder (a file of that name exists)")
-    out.mkdir(parents=True, exist_ok=True)
     ds = resp.to_xarray()
     if fmt == "zarr":
         data_path = out / "response.zarr"
-        with warnings.catch_warnings():  # zarr v3 notes on string coordinates
-            warnings.simplefilter("ignore")
-            ds.to_zarr(data_path, mode="w")
+        with warnings.catch_warnings(), written(data_path) as tmp:
+            warnings.simplefilter("ignore")  # zarr v3 notes on string coordinates
+            ds.to_zarr(tmp, mode="w")
     else:
-        data_path = out / "response.nc"
-        tmp = out / "response.nc.part"
-        ds.to_netcdf(tmp)
-        tmp.replace(data_path)
+        data_path = write(out / "response.nc", ds.to_netcdf)
     csv_path = None
     if csv:
-        csv_path = out / "response.csv"
-        resp.to_pandas().to_csv(csv_path)
+        csv_path = write(out / "response.csv", resp.to_pandas().to_csv)
     png_path = None
     if plot:
         from ._figures import save_figure
@@ -269,7 +263,7 @@ def simulate(
         }
     )
     if as_json:
-        typer.echo(json.dumps(summary, indent=2, default=float))
+        typer.echo(json_text(summary))
         return
     from rich.console import Console
     from rich.markup import escape
@@ -290,7 +284,9 @@ def simulate(
         ("settling_time", "settling time before the record [s]"),
         ("wall_time", "wall time [s]"),
     ):
-        table.add_row(escape(label), f"{summary[key]:.4g}")
+        v = summary[key]
+        shown = f"{v:.4g}" if isinstance(v, (int, float)) and math.isfinite(v) else "undefined"
+        table.add_row(escape(label), shown)
     table.add_row(
         escape("dominant frequencies [Hz]"),
         ", ".join(f"{f:.0f}" for f in summary["dominant_frequencies"]),

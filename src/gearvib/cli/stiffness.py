@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import warnings
 from pathlib import Path
@@ -10,6 +9,8 @@ from typing import Annotated
 
 import numpy as np
 import typer
+
+from ._output import json_text, prepare_folder, write
 
 
 def register(app: typer.Typer) -> None:
@@ -46,9 +47,10 @@ def stiffness(
     """
     from .. import examples
     from ..config import faults_from_config, load_config, pair_from_config, parse_fault
-    from ..errors import FittedRangeWarning, ParameterError
+    from ..errors import FittedRangeWarning
     from ..stiffness import mesh_stiffness
 
+    prepare_folder(out)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", FittedRangeWarning)
         faults = []
@@ -70,15 +72,11 @@ def stiffness(
         ms = mesh_stiffness(pair, faults=faults, **kwargs) if faults else healthy
     notes = sorted({str(w.message) for w in caught})
 
-    if out.exists() and not out.is_dir():
-        raise ParameterError("--out", str(out), "a folder (a file of that name exists)")
-    out.mkdir(parents=True, exist_ok=True)
-    csv_path = out / "stiffness.csv"
     table = ms.to_pandas()
     if faults:
         k_h = healthy.stiffness
         table["healthy_stiffness_N_per_m"] = np.tile(k_h, ms.stiffness.size // k_h.size)
-    table.to_csv(csv_path, index=False)
+    csv_path = write(out / "stiffness.csv", lambda tmp: table.to_csv(tmp, index=False))
     png_path = out / "stiffness.png"
     if plot:
         from ..plotting.stiffness import plot_contact_interval
@@ -106,7 +104,7 @@ def stiffness(
         }
     )
     if as_json:
-        typer.echo(json.dumps(summary, indent=2))
+        typer.echo(json_text(summary))
         return
     from rich.console import Console
     from rich.table import Table

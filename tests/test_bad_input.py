@@ -1,0 +1,178 @@
+"""Bad and hostile input, as a user meets it: each case checks the exit status, that the error is
+one line naming the parameter or file, that no traceback and no NaN reaches the output, and that
+nothing is left behind. Grow it with every bug found."""
+
+from __future__ import annotations
+
+import errno
+import json
+import math
+import re
+
+import numpy as np
+import pytest
+
+import gearvib as gv
+from gearvib.cli import _output
+
+
+NAN = re.compile(r"\bnan\b", re.IGNORECASE)
+
+
+def _strict_json(text: str):
+    """Parse JSON that may not hold NaN or infinities (Python's json would accept them)."""
+
+    def refuse(name):
+        raise AssertionError(f"{name} in JSON output")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def _one_line(err: str) -> str:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def _leftovers(folder):
+    return sorted(
+        p.name for p in folder.rglob("*") if ".part" in p.name or p.name.endswith(".probe")
+    )
+
+
+# -- the command line's first run ---------------------------------------------------------------
+
+
+def test_version_and_short_help(cli):
+    code, out, err = cli("--version")
+    assert code == 0 and out.strip() == f"gearvib {gv.__version__}" and not err
+    code, out, _ = cli("-h")
+    assert code == 0 and "Usage" in out and "simulate" in out
+    code, out, _ = cli("simulate", "-h")
+    assert code == 0 and "--channel" in out
+
+
+# -- the output location, checked before any work -------------------------------------------------
+
+
+def _no_work(monkeypatch):
+    """Make the simulation and the mesh stiffness fail loudly if they are reached."""
+
+    def too_late(*args, **kwargs):
+        raise AssertionError("computed before the output folder was checked")
+
+    import gearvib.dynamics
+    import gearvib.stiffness
+
+    monkeypatch.setattr(gearvib.dynamics, "simulate", too_late)
+    monkeypatch.setattr(gearvib.stiffness, "mesh_stiffness", too_late)
+
+
+@pytest.mark.parametrize("command", ["simulate", "stiffness", "analyze"])
+@pytest.mark.parametrize("where", ["a_file", "a_file/sub"])
+def test_an_output_folder_that_cannot_be_made_fails_before_the_work(
+    tmp_path, cli, monkeypatch, command, where
+):
+    (tmp_path / "a_file").write_text("not a folder")
+    _no_work(monkeypatch)
+    code, out, err = cli(command, "-o", tmp_path / where)
+    assert code == 2
+    line = _one_line(err)
+    assert "--out" in line and where in line and "expected a folder" in line
+
+
+def test_an_unwritable_output_folder_is_one_line(tmp_path, cli, monkeypatch):
+    _no_work(monkeypatch)
+
+    def denied(self, data):
+        raise PermissionError(errno.EACCES, "Permission denied", str(self))
+
+    monkeypatch.setattr(type(tmp_path), "write_bytes", denied)
+    code, _, err = cli("stiffness", "-o", tmp_path / "out")
+    assert code == 2
+    assert "--out" in _one_line(err) and "Permission denied" in err
+
+
+# -- files are whole or absent --------------------------------------------------------------------
+
+
+def test_a_failed_write_leaves_nothing(tmp_path):
+    target = tmp_path / "result.csv"
+    for error in (OSError(errno.EIO, "I/O error"), KeyboardInterrupt()):
+
+        def half_written(tmp, error=error):
+            tmp.write_text("half")
+            raise error
+
+        with pytest.raises(type(error)):
+            _output.write(target, half_written)
+        assert not target.exists() and _leftovers(tmp_path) == []
+    # a whole write replaces the file in one rename
+    _output.write(target, lambda tmp: tmp.write_text("whole"))
+    assert target.read_text() == "whole" and _leftovers(tmp_path) == []
+
+
+def test_a_full_disk_is_one_line_and_leaves_no_part_file(tmp_path, cli, monkeypatch):
+    import xarray as xr
+
+    def full(self, path, *args, **kwargs):
+        with open(path, "wb") as f:
+            f.write(b"\x89HDF")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", full)
+    code, _, err = cli("simulate", "--duration", "0.04s", "--no-plot", "-o", tmp_path)
+    assert code == 2
+    line = _one_line(err)
+    assert "no space left" in line and "response.nc" in line
+    assert _leftovers(tmp_path) == [] and not (tmp_path / "response.nc").exists()
+
+
+def test_a_bad_second_file_writes_no_figure_of_the_first(tmp_path, cli):
+    t = np.arange(25600) / 25600.0
+    good = tmp_path / "good.csv"
+    gv.io.write_csv(good, gv.Signal(np.sin(2 * np.pi * 690 * t), 25600.0, ("acc",)))
+    bad = tmp_path / "bad.csv"
+    bad.write_text("# fs = 25600\nacc\n1.0\nnot a number\n")
+    out = tmp_path / "out"
+    code, stdout, err = cli("analyze", good, bad, "--teeth", "23", "--shaft-hz", "30", "-o", out)
+    assert code == 2 and "bad.csv" in _one_line(err)
+    assert not list(out.glob("*.png")) and _leftovers(out) == []
+
+
+# -- no NaN in any output -------------------------------------------------------------------------
+
+
+def test_simulate_json_has_no_nan_and_names_what_is_undefined(tmp_path, cli):
+    code, out, _ = cli(
+        "simulate", "--torque", "0", "--duration", "0.04s", "--no-plot", "--json", "-o", tmp_path
+    )
+    assert code == 0
+    summary = _strict_json(out)
+    assert summary["kurtosis"] is None
+    assert "kurtosis" in summary["undefined"]
+    code, text, _ = cli(
+        "simulate", "--torque", "0", "--duration", "0.04s", "--no-plot", "-o", tmp_path
+    )
+    assert code == 0 and not NAN.search(text) and "undefined" in text
+
+
+def test_analyze_json_has_no_nan_and_names_what_is_undefined(tmp_path, cli):
+    code, out, _ = cli("analyze", "--teeth", "1", "--json", "--no-plot", "-o", tmp_path)
+    assert code == 0
+    summary = _strict_json(out)
+    nulls = [k for k, v in summary["indicators"].items() if v is None]
+    assert nulls, "the 1-tooth case leaves the mesh-based indicators undefined"
+    assert all(f"indicators.{k}" in summary["undefined"] for k in nulls)
+    code, text, _ = cli("analyze", "--teeth", "1", "--no-plot", "-o", tmp_path)
+    assert code == 0 and not NAN.search(text)
+
+
+def test_json_text_is_strict_and_keeps_finite_values():
+    payload = {"a": 1.5, "b": math.nan, "c": [1.0, math.inf], "d": {"e": np.float64("nan")}}
+    data = _strict_json(_output.json_text(payload))
+    assert data["a"] == 1.5 and data["b"] is None and data["c"] == [1.0, None]
+    assert set(data["undefined"]) == {"b", "c[1]", "d.e"}
+    many = _strict_json(_output.json_text([payload, {"x": 2.0}]))
+    assert many[1] == {"x": 2.0, "undefined": {}}
