@@ -15,7 +15,6 @@ import pytest
 import gearvib as gv
 from gearvib.cli import _output
 
-
 NAN = re.compile(r"\bnan\b", re.IGNORECASE)
 
 

@@ -47,7 +47,9 @@ def prepare_folder(out: Path, flag: str = "--out") -> Path:
         raise ParameterError(flag, str(out), "a folder (a file stands in its path)") from None
     except OSError as exc:
         reason = exc.strerror or type(exc).__name__
-        raise ParameterError(flag, str(out), f"a folder that can be written to ({reason})") from None
+        raise ParameterError(
+            flag, str(out), f"a folder that can be written to ({reason})"
+        ) from None
     return out
 
 
@@ -111,7 +113,9 @@ def _finite(value, path: str, undefined: dict):
         undefined[path] = "not defined for this input (NaN or infinite)"
         return None
     if isinstance(value, dict):
-        return {k: _finite(v, f"{path}.{k}" if path else str(k), undefined) for k, v in value.items()}
+        return {
+            k: _finite(v, f"{path}.{k}" if path else str(k), undefined) for k, v in value.items()
+        }
     if isinstance(value, (list, tuple)):
         return [_finite(v, f"{path}[{i}]", undefined) for i, v in enumerate(value)]
     return value
@@ -127,6 +131,7 @@ def json_text(payload) -> str:
     payload : dict or list of dict
         The summary (or summaries) to print.
     """
+
     def one(summary):
         undefined: dict[str, str] = dict(summary.get("undefined") or {})
         clean = _finite({k: v for k, v in summary.items() if k != "undefined"}, "", undefined)
