@@ -175,3 +175,85 @@ def test_json_text_is_strict_and_keeps_finite_values():
     assert set(data["undefined"]) == {"b", "c[1]", "d.e"}
     many = _strict_json(_output.json_text([payload, {"x": 2.0}]))
     assert many[1] == {"x": 2.0, "undefined": {}}
+
+
+# -- the API: wrong types, impossible requests, errors in the user's terms ------------------------
+
+
+def _error(call) -> str:
+    with pytest.raises(gv.ParameterError) as info:
+        call()
+    return str(info.value)
+
+
+def test_mesh_stiffness_refuses_what_is_not_a_pair(pair):
+    assert _error(lambda: gv.mesh_stiffness("pair")).startswith("pair = 'str'")
+    assert "sequence of faults" in _error(lambda: gv.mesh_stiffness(pair, faults=3))
+
+
+def test_one_fault_need_not_be_in_a_list(pair):
+    crack = gv.RootCrack(depth=1e-3)
+    one = gv.mesh_stiffness(pair, faults=crack, points_per_mesh=16)
+    listed = gv.mesh_stiffness(pair, faults=[crack], points_per_mesh=16)
+    assert np.array_equal(one.stiffness, listed.stiffness) and one.faults == (crack,)
+
+
+def test_faults_that_leave_no_tooth_in_contact_are_refused(pair):
+    every = [gv.MissingTooth(tooth=i) for i in range(pair.pinion.teeth)]
+    message = _error(lambda: gv.mesh_stiffness(pair, faults=every, points_per_mesh=16))
+    assert message.startswith("faults = '23 faults'") and "no tooth ever carries load" in message
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "hint"),
+    [({"module": 2.0}, "2 mm is 0.002"), ({"module": 2e-3, "pressure_angle": 20}, "20 deg is")],
+)
+def test_a_value_given_in_the_shown_unit_gets_an_si_hint(kwargs, hint):
+    message = _error(lambda: gv.Gear(teeth=23, **kwargs))
+    assert "the API takes SI units" in message and hint in message
+
+
+def test_a_value_out_of_range_in_si_gets_no_hint():
+    assert "SI units" not in _error(lambda: gv.Gear(teeth=23, module=1e3))
+
+
+def test_a_huge_resampling_is_refused_up_front_with_the_memory_it_needs():
+    x = np.random.default_rng(0).standard_normal(51200)
+    message = _error(
+        lambda: gv.time_synchronous_average(x, 51200.0, shaft_hz=30.0, points_per_rev=10**8)
+    )
+    assert message.startswith("points_per_rev = 100000000") and "GiB" in message
+
+
+def test_mesh_order_of_a_constant_signal_is_refused():
+    assert _error(
+        lambda: gv.signal.estimate_mesh_order(np.zeros(51200), 51200.0, 690.0)
+    ).startswith("x = 'a constant signal'")
+
+
+def test_too_many_teeth_names_teeth(cli, tmp_path):
+    code, _, err = cli("analyze", "--teeth", "100000", "--no-plot", "-o", tmp_path)
+    assert code == 2 and _one_line(err).startswith("gearvib: error: teeth = 100000")
+
+
+def test_a_record_too_short_for_the_speed_says_so(tmp_path, cli):
+    t = np.arange(50) / 25600.0
+    path = tmp_path / "short.csv"
+    gv.io.write_csv(path, gv.Signal(np.sin(2 * np.pi * 690 * t), 25600.0, ("acc",)))
+    code, _, err = cli("analyze", path, "--teeth", "23", "--no-plot", "-o", tmp_path)
+    line = _one_line(err)
+    assert code == 2 and "signal = '50 samples" in line and "search_hz" not in line
+
+
+def test_housing_quantities_take_units(tmp_path, cli):
+    config = tmp_path / "pair.toml"
+    config.write_text(
+        '[simulation]\nduration = "0.04s"\n[simulation.housing]\nmass = "5kg"\n'
+        'stiffness = "1e8N/m"\n'
+    )
+    code, out, err = cli("simulate", "--config", config, "--no-plot", "--json", "-o", tmp_path)
+    assert code == 0, err
+    assert _strict_json(out)["rms"] > 0
+    config.write_text('[simulation.housing]\nmass = "5m"\n')
+    code, _, err = cli("simulate", "--config", config, "--no-plot", "-o", tmp_path)
+    assert code == 2 and "housing.mass" in _one_line(err)

@@ -107,11 +107,15 @@ def check_range(
         hi = "]" if high_inclusive else ")"
         shown = v * scale if math.isfinite(v) else v
         u = f" {unit}" if unit else ""
-        raise ParameterError(
-            name,
-            float(f"{shown:.6g}"),
-            f"a value in {lo}{_fmt(low * scale)}, {_fmt(high * scale)}{hi}{u}",
-        )
+        allowed = f"a value in {lo}{_fmt(low * scale)}, {_fmt(high * scale)}{hi}{u}"
+        if scale != 1.0 and unit and math.isfinite(v):
+            # the value is in range as a number of the shown unit: given in that unit, not SI
+            as_shown = (v >= low * scale if low_inclusive else v > low * scale) and (
+                v <= high * scale if high_inclusive else v < high * scale
+            )
+            if as_shown:
+                allowed += f" (the API takes SI units: {v:g} {unit} is {v / scale:.6g})"
+        raise ParameterError(name, float(f"{shown:.6g}"), allowed)
     return v
 
 

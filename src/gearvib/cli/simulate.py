@@ -63,11 +63,23 @@ def _housing_keys(table: dict, housing_type) -> dict:
     """The ``[simulation.housing]`` table, refused with the keys allowed if it has another."""
     import inspect
 
+    from ..units import parse_quantity
+
     allowed = list(inspect.signature(housing_type).parameters)
+    dimension = {"mass": "mass", "stiffness": "stiffness", "damping": "damping"}
+    out = {}
     for key, v in table.items():
         if key not in allowed:
             raise ParameterError(f"housing.{key}", v, "a key of housing: " + ", ".join(allowed))
-    return table
+        # quantities take units ("5kg", "1e8N/m"), as everywhere in a config
+        dim = dimension.get(key)
+        if dim is not None and isinstance(v, list):
+            out[key] = [parse_quantity(x, dim, f"housing.{key}") for x in v]
+        elif dim is not None:
+            out[key] = parse_quantity(v, dim, f"housing.{key}")
+        else:
+            out[key] = v
+    return out
 
 
 def _status():

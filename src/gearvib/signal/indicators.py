@@ -540,8 +540,13 @@ def indicators_from_tsa(
     avg = tsa.average if isinstance(tsa, TSAResult) else as_signal(tsa, "tsa", 4)
     teeth = check_teeth(teeth)
     if 2 * (teeth + sidebands) >= avg.size:
+        most = (avg.size - 1) // 2 - sidebands
         raise ParameterError(
-            "points_per_rev", avg.size, f"more than {2 * (teeth + sidebands)} for teeth={teeth}"
+            "teeth",
+            teeth,
+            f"at most {most} with {avg.size} points per revolution (the mesh line and its "
+            f"sidebands must lie below half the average's rate; give more points_per_rev, "
+            "within what fs resolves)",
         )
     d = difference_signal(avg, teeth, shaft_harmonics=shaft_harmonics, sidebands=sidebands)
     r = residual_signal(avg, teeth, shaft_harmonics=shaft_harmonics)

@@ -286,6 +286,13 @@ def estimate_mesh_frequency(
             if score > best_score:
                 best_score, best_f = score, fc
     if not math.isfinite(best_f):
+        if search_hz is None:  # the whole band was searched: the record resolves no mesh line
+            raise ParameterError(
+                "signal",
+                f"{x.size} samples ({x.size / fs:.3g} s)",
+                f"a record that resolves a mesh line (frequency steps of {df:.3g} Hz here): a "
+                "longer one, or the shaft speed given",
+            )
         raise ParameterError("search_hz", search_hz, "a band that contains a spectral peak")
     # refine on the fundamental's peak: parabola through the log levels of three bins
     i = int(np.argmax(a[(f >= best_f - 2 * df) & (f <= best_f + 2 * df)]))
@@ -339,7 +346,9 @@ def estimate_mesh_order(
     sidebands = check_integer("sidebands", sidebands, 1, 50)
     total: dict[int, float] = {}
     for col in columns:
-        col = as_signal(col)
+        col = as_signal(col, "x")
+        if np.ptp(col) == 0:
+            raise ParameterError("x", "a constant signal", "a signal with a mesh line to score")
         f, a = _welch_amplitude(col, fs)
         df = f[1] - f[0]
         floor = np.median(a[1:]) + np.finfo(float).tiny
@@ -503,6 +512,13 @@ def _default_points(fs: float, shaft_hz: float) -> int:
     return int(2 ** math.ceil(math.log2(max(fs / shaft_hz, 16))))
 
 
+#: Largest memory the angular resampling may take [bytes]; a larger request is refused up front
+#: with the memory it would need.
+MAX_RESAMPLE_BYTES = 4 * 2**30
+#: Arrays of n_revolutions x points_per_rev floats the resampling holds at once.
+_RESAMPLE_ARRAYS = 4
+
+
 def angular_resample(
     x: Any,
     fs: float,
@@ -589,6 +605,15 @@ def angular_resample(
     n_rev = r1 - r0
     if n_rev < 1:
         raise ParameterError("signal", f"{x.size / fs:g} s", "at least one complete revolution")
+    need = _RESAMPLE_ARRAYS * 8 * n_rev * p
+    if need > MAX_RESAMPLE_BYTES:
+        most = MAX_RESAMPLE_BYTES // (_RESAMPLE_ARRAYS * 8 * n_rev)
+        raise ParameterError(
+            "points_per_rev",
+            p,
+            f"at most {most} for {n_rev} revolutions: {p} would need {need / 2**30:.3g} GiB "
+            f"(the limit is {MAX_RESAMPLE_BYTES / 2**30:g} GiB)",
+        )
     target = two_pi * (r0 + np.arange(n_rev * p) / p)
     times = np.interp(target, ak, tk)
     if up > 1:

@@ -241,7 +241,7 @@ def pair_stiffness(
     s : float or array_like
         Positions on the path of contact, along the line of action from T1 [m], in
         ``[pair.s_start, pair.s_end]``.
-    faults : sequence of ToothFault
+    faults : ToothFault or sequence of ToothFault
         Faults on the pair's teeth (their ``tooth`` is not used).
     order : int
         Gauss-Legendre order on each part of the profile.
@@ -605,9 +605,16 @@ def mesh_stiffness(
     >>> bool(cracked.stiffness.min() < ms.stiffness.min())
     True
     """
+    if not isinstance(pair, GearPair):
+        raise ParameterError("pair", type(pair).__name__, "a gearvib.GearPair")
     points_per_mesh = check_integer("points_per_mesh", points_per_mesh, 4, 100000)
     order = check_integer("order", order, 2, 200)
-    faults = tuple(faults)
+    if isinstance(faults, ToothFault):
+        faults = (faults,)  # one fault, not in a list
+    try:
+        faults = tuple(faults)
+    except TypeError:
+        raise ParameterError("faults", faults, "a fault or a sequence of faults") from None
     for i, f in enumerate(faults):
         if not isinstance(f, ToothFault):
             raise ParameterError(f"faults[{i}]", f, "a gearvib fault (RootCrack, Pit, ...)")
@@ -624,10 +631,18 @@ def mesh_stiffness(
         per_pair = _faulty_pairs(pair, faults, s_grid, contact, grid_index, parts, order)
     else:
         per_pair = np.where(contact.in_contact, k_grid[np.maximum(grid_index, 0)], 0.0)
+    stiffness = per_pair.sum(axis=1)
+    if not np.any(stiffness > 0):
+        raise ParameterError(
+            "faults",
+            f"{len(faults)} fault{'s' if len(faults) != 1 else ''}",
+            "faults that leave a tooth pair in contact somewhere (with these, no tooth ever "
+            "carries load)",
+        )
     single = {"s": s_grid, "stiffness": k_grid, **parts}
     return MeshStiffness(
         angle=contact.angle,
-        stiffness=per_pair.sum(axis=1),
+        stiffness=stiffness,
         pairs_in_contact=contact.pairs_in_contact,
         pair_stiffness=per_pair,
         contact=contact,
