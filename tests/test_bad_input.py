@@ -257,3 +257,32 @@ def test_housing_quantities_take_units(tmp_path, cli):
     config.write_text('[simulation.housing]\nmass = "5m"\n')
     code, _, err = cli("simulate", "--config", config, "--no-plot", "-o", tmp_path)
     assert code == 2 and "housing.mass" in _one_line(err)
+
+
+def test_kernels_import_when_no_cache_folder_can_be_written(tmp_path):
+    """As in a container: numba finds no writable cache folder (its locators all refuse); the
+    kernels are cached in a temporary folder with a note, and a simulation runs."""
+    import subprocess
+    import sys
+
+    code = """
+import warnings
+import numba.core.caching as caching
+for name in dir(caching):  # every locator but the one NUMBA_CACHE_DIR gives refuses
+    cls = getattr(caching, name)
+    if name.endswith("CacheLocator") and "UserProvided" not in name and name != "_CacheLocator":
+        cls.from_function = classmethod(lambda cls, f, p: None)
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    from gearvib.dynamics import _kernels
+    import gearvib as gv
+    r = gv.simulate(duration=0.04, antialias=False)
+notes = [str(w.message) for w in caught if "numba can write its cache" in str(w.message)]
+print(_kernels.CACHE_FALLBACK is not None, len(notes), r.dte.size)
+"""
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": ""}
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=tmp_path
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split() == ["True", "1", "2048"]

@@ -33,6 +33,8 @@ step grid in :mod:`gearvib.dynamics.integrate` and the recording in
 from __future__ import annotations
 
 import math
+import tempfile
+import warnings
 from typing import NamedTuple
 
 import numba as nb
@@ -56,6 +58,37 @@ __all__ = [
     "symmetric_fir",
     "halfband",
 ]
+
+
+def _probe() -> int:  # pragma: no cover - compiled only to find where the cache can go
+    return 0
+
+
+def _ensure_cache_location() -> str | None:
+    """Find where numba can cache the kernels; when neither the folder beside this file nor the
+    user's cache folder can be written (a read-only install in a container or a service), cache
+    them in a temporary folder for this process, with a note, instead of failing to import.
+    Returns that folder, or None when numba's own places serve."""
+    try:
+        nb.njit(cache=True)(_probe)
+        return None
+    except RuntimeError as exc:
+        if "no locator available" not in str(exc):
+            raise
+    folder = tempfile.mkdtemp(prefix="gearvib-numba-")
+    nb.config.CACHE_DIR = folder
+    warnings.warn(
+        "numba can write its cache neither beside gearvib nor in the user's cache folder: the "
+        f"compiled kernels are cached in {folder} for this process only (set NUMBA_CACHE_DIR "
+        "to a writable folder to keep them)",
+        RuntimeWarning,
+        stacklevel=2,
+    )
+    return folder
+
+
+#: Where the kernels are cached when numba's own places cannot be written (else None).
+CACHE_FALLBACK = _ensure_cache_location()
 
 #: ``KernelArgs.backlash`` of the linear mesh (no contact loss).
 LINEAR = -1.0
