@@ -39,7 +39,8 @@ class ParameterError(GearvibError, ValueError):
         self.name = name
         self.value = value
         self.allowed = allowed
-        super().__init__(f"{name} = {value!r} is not allowed: expected {allowed}")
+        shown = name if str(name).isprintable() else str(name).encode("unicode_escape").decode()
+        super().__init__(f"{shown} = {value!r} is not allowed: expected {allowed}")
 
 
 class FittedRangeWarning(UserWarning):

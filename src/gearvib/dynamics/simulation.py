@@ -560,13 +560,16 @@ def faults_json(faults) -> str:
                 v = getattr(f, fld.name)
                 if isinstance(v, np.ndarray):
                     v = v.tolist()
+                elif isinstance(v, float) and not math.isfinite(v):
+                    v = None  # strict JSON: a spall's width inf is "across the face", None
+
                 elif not isinstance(v, (int, float, str, bool, type(None), list, tuple)):
                     v = repr(v)
                 d[fld.name] = v
             out.append(d)
         else:
             out.append({"type": type(f).__name__, "repr": repr(f)})
-    return json.dumps(out)
+    return json.dumps(out, allow_nan=False)
 
 
 #: Largest mesh deflection, beyond the backlash, the model accepts, as a fraction of the base
