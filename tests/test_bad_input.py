@@ -286,3 +286,25 @@ print(_kernels.CACHE_FALLBACK is not None, len(notes), r.dte.size)
     )
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split() == ["True", "1", "2048"]
+
+
+@pytest.mark.parametrize("command", ["", "stiffness", "simulate", "analyze"])
+def test_help_fits_80_columns_uncut_and_without_markup(command):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "COLUMNS": "80", "TERM": "xterm"}
+    args = [sys.executable, "-m", "gearvib", *([command] if command else []), "--help"]
+    out = subprocess.run(args, capture_output=True, text=True, env=env, check=True).stdout
+    assert "Usage" in out
+    for line in out.splitlines():
+        assert len(line) <= 80, line
+    assert "…" not in out, "help text cut"
+    for markup in ("``", ":func:", ":class:", ":mod:", ":meth:"):
+        assert markup not in out, markup
+    if command == "stiffness":
+        # the fault syntax is shown whole
+        assert "pitting:area_fraction=0.15" in out.replace("\n", "").replace("│", "").replace(
+            " ", ""
+        )

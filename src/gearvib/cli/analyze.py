@@ -50,7 +50,7 @@ def analyze(
     """Time-synchronous average, spectra, sidebands and gear condition indicators of FILE(S).
 
     Several files are one run in time order: NA4 and NB4 of each record use the variances of
-    the records before it (Zakrajsek 1993), and ``--json`` prints a list.
+    the records before it (Zakrajsek 1993), and --json prints a list.
 
     The speed comes from --tacho, else --shaft-hz, else it is tracked from the mesh frequency
     (which needs --teeth). Without FILE, analyses a built-in synthetic 23-tooth signal at 30 Hz.

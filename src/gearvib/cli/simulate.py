@@ -125,7 +125,8 @@ def simulate(
         typer.Option(
             "--fault",
             "-f",
-            help="A fault, KIND[:key=value,...] (repeatable), e.g. crack:depth=1.5mm,angle=45deg.",
+            help="A tooth fault, repeatable: KIND:FIELD=VALUE, ... (quoted when it has spaces), "
+            "e.g. crack:depth=1.5mm, angle=45deg (see gearvib stiffness --help).",
         ),
     ] = None,
     speed: Annotated[

@@ -29,9 +29,10 @@ def stiffness(
         typer.Option(
             "--fault",
             "-f",
-            help="A tooth fault, repeatable: crack:depth=1.5mm,angle=45deg[,tooth=0,gear=pinion]; "
-            "pit:length=0.5mm,width=4mm,depth=1mm; pitting:area_fraction=0.15,seed=1; "
-            "spall:length=2mm,depth=0.5mm; chipping; broken:radius=22.5mm; missing:tooth=3.",
+            help="A tooth fault, repeatable: KIND:FIELD=VALUE, ... (quoted when it has spaces). "
+            "crack:depth=1.5mm, angle=45deg (and tooth=0, gear=pinion); "
+            "pit:length=0.5mm, width=4mm, depth=1mm; pitting:area_fraction=0.15, seed=1; "
+            "spall:length=2mm, depth=0.5mm; chipping; broken:radius=22.5mm; missing:tooth=3.",
         ),
     ] = None,
     points_per_mesh: Annotated[
@@ -72,11 +73,17 @@ def stiffness(
         ms = mesh_stiffness(pair, faults=faults, **kwargs) if faults else healthy
     notes = sorted({str(w.message) for w in caught})
 
-    table = ms.to_pandas()
+    # the columns of MeshStiffness.to_pandas, written without importing pandas (a third of the
+    # command's time)
+    columns = {
+        "angle_deg": np.degrees(ms.angle),
+        "stiffness_N_per_m": ms.stiffness,
+        "pairs_in_contact": ms.pairs_in_contact,
+    }
     if faults:
         k_h = healthy.stiffness
-        table["healthy_stiffness_N_per_m"] = np.tile(k_h, ms.stiffness.size // k_h.size)
-    csv_path = write(out / "stiffness.csv", lambda tmp: table.to_csv(tmp, index=False))
+        columns["healthy_stiffness_N_per_m"] = np.tile(k_h, ms.stiffness.size // k_h.size)
+    csv_path = write(out / "stiffness.csv", lambda tmp: _write_columns(tmp, columns))
     png_path = out / "stiffness.png"
     if plot:
         from ..plotting.stiffness import plot_contact_interval
@@ -126,3 +133,13 @@ def stiffness(
     for note in notes:
         Console(stderr=True).print(f"note: {note}", style="yellow")
     console.print(f"wrote {csv_path}" + (f" and {png_path}" if plot else ""))
+
+
+def _write_columns(path: Path, columns: dict) -> None:
+    """A CSV of named columns: integers as integers, floats with every digit (as pandas)."""
+    names = list(columns)
+    cells = [[str(v) for v in np.asarray(columns[n]).tolist()] for n in names]
+    with open(path, "w", encoding="utf-8", newline="") as f:
+        f.write(",".join(names) + "\n")
+        for row in zip(*cells, strict=True):
+            f.write(",".join(row) + "\n")
