@@ -308,3 +308,20 @@ def test_help_fits_80_columns_uncut_and_without_markup(command):
         assert "pitting:area_fraction=0.15" in out.replace("\n", "").replace("│", "").replace(
             " ", ""
         )
+
+
+def test_json_and_csv_carry_units(tmp_path, cli):
+    code, out, _ = cli(
+        "simulate", "--duration", "0.04s", "--no-plot", "--csv", "--json", "-o", tmp_path
+    )
+    summary = _strict_json(out)
+    assert code == 0 and summary["units"]["rms"] == "m" and summary["units"]["wall_time"] == "s"
+    header = (tmp_path / "response.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "time [s]" and "mesh_force [N]" in header and "acc_y_p [m/s^2]" in header
+    back = gv.read_signal(tmp_path / "response.csv")
+    assert back.units[back.index("mesh_force")] == "N"
+    code, out, _ = cli("stiffness", "--json", "--no-plot", "-o", tmp_path)
+    assert _strict_json(out)["units"]["mean_stiffness"] == "N/m"
+    code, out, _ = cli("analyze", "--json", "--no-plot", "-o", tmp_path)
+    units = _strict_json(out)["units"]
+    assert units["fs"] == "Hz" and units["indicators.kurtosis"] == ""

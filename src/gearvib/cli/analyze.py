@@ -109,6 +109,23 @@ def analyze(
         _print_one(summary, result)
 
 
+#: Indicators in the signal's own unit; the others are ratios (dimensionless).
+_IN_SIGNAL_UNITS = ("rms", "peak", "peak_to_peak")
+
+
+def _units(unit: str) -> dict:
+    """The unit of each number of the summary ("" when dimensionless or unknown)."""
+    from ..signal.indicators import INDICATOR_NAMES
+
+    out = {"fs": "Hz", "shaft_hz": "Hz", "mesh_hz": "Hz"}
+    for name in INDICATOR_NAMES:
+        out[f"indicators.{name}"] = unit if name in _IN_SIGNAL_UNITS else ""
+    out["sidebands.frequency_hz"] = "Hz"
+    out["sidebands.amplitude"] = unit
+    out["sidebands.level_db"] = "dB"
+    return out
+
+
 def _figure_kinds() -> tuple[str, ...]:
     from ..plotting.signal import ANALYSIS_FIGURES
 
@@ -185,6 +202,7 @@ def _analyze_one(
         "_source": source,
         "_rate": rate,
         "_unit": unit,
+        "units": _units(unit or ""),
     }
     table = result.sidebands
     summary["sidebands"] = {

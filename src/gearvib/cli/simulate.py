@@ -260,7 +260,10 @@ def simulate(
         data_path = write(out / "response.nc", ds.to_netcdf)
     csv_path = None
     if csv:
-        csv_path = write(out / "response.csv", resp.to_pandas().to_csv)
+        table = resp.to_pandas()
+        table.columns = [f"{c} [{resp.unit(c)}]" if resp.unit(c) else c for c in table.columns]
+        table.index.name = "time [s]"
+        csv_path = write(out / "response.csv", table.to_csv)
     png_path = None
     if plot:
         from ._figures import save_figure

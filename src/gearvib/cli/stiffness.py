@@ -103,6 +103,14 @@ def stiffness(
             "mesh_period_deg": math.degrees(pair.mesh_angle),
             "csv": str(csv_path),
             "png": str(png_path) if plot else None,
+            "units": {
+                "mean_stiffness": "N/m",
+                "min_stiffness": "N/m",
+                "max_stiffness": "N/m",
+                "max_single_pair_stiffness": "N/m",
+                "mesh_period_deg": "deg",
+                "contact_ratio": "",
+            },
             "notes": notes,
             "faults": [
                 {"fault": repr(f), **ms.contact_interval_summary(healthy, f.gear, f.tooth)}

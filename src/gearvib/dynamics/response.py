@@ -205,13 +205,31 @@ class Response:
             ``channel``, ``unit``, ``mean``, ``rms``, ``peak``, ``peak_to_peak``, ``kurtosis``,
             ``dominant_frequencies`` [Hz], ``contact_loss_fraction``, ``samples``, ``fs`` [Hz]
             and the run's speed, torque, mesh frequency, settling time, periodicity error and
-            wall time.
+            wall time; ``units`` maps each of them to its unit ("" when dimensionless).
         """
         from ..signal.indicators import kurtosis
 
         x = self.channel(channel).astype(float)
         xc = x - x.mean()
+        unit = self.unit(channel)
+        units = {
+            "mean": unit,
+            "rms": unit,
+            "peak": unit,
+            "peak_to_peak": unit,
+            "kurtosis": "",
+            "dominant_frequencies": "Hz",
+            "contact_loss_fraction": "",
+            "fs": "Hz",
+            "speed_rpm": "rpm",
+            "torque": "N m",
+            "mesh_frequency": "Hz",
+            "settling_time": "s",
+            "periodicity_error": "",
+            "wall_time": "s",
+        }
         return {
+            "units": units,
             "channel": channel if channel != "sensor" else self.sensor,
             "unit": self.unit(channel),
             "mean": float(x.mean()),
