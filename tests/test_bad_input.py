@@ -325,3 +325,37 @@ def test_json_and_csv_carry_units(tmp_path, cli):
     code, out, _ = cli("analyze", "--json", "--no-plot", "-o", tmp_path)
     units = _strict_json(out)["units"]
     assert units["fs"] == "Hz" and units["indicators.kurtosis"] == ""
+
+
+def test_a_channel_that_is_no_tacho_is_named(tmp_path, cli):
+    rng = np.random.default_rng(2)
+    fs = 25600.0
+    t = np.arange(int(2 * fs)) / fs
+    x = np.sin(2 * np.pi * 690 * t) + 0.1 * rng.standard_normal(t.size)
+    path = tmp_path / "two.csv"
+    gv.io.write_csv(
+        path, gv.Signal(np.column_stack([x, rng.standard_normal(t.size)]), fs, ("acc", "noise"))
+    )
+    code, _, err = cli(
+        "analyze",
+        path,
+        "--teeth",
+        "23",
+        "--tacho",
+        "noise",
+        "--channel",
+        "acc",
+        "--no-plot",
+        "-o",
+        tmp_path,
+    )
+    line = _one_line(err)
+    assert code == 2 and line.startswith("gearvib: error: tacho = ") and "right channel" in line
+
+
+def test_run_variances_are_named_as_given():
+    x = np.random.default_rng(3).standard_normal(51200)
+    message = _error(
+        lambda: gv.analyze_signal(x, 51200.0, teeth=23, shaft_hz=30.0, residual_variances=[np.nan])
+    )
+    assert message.startswith("residual_variances[0] = nan")

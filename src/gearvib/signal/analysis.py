@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import check_integer
+from ..errors import check_integer, check_range
 from ._validate import as_signal, check_fs, check_teeth
 from .indicators import indicators_from_tsa, nb4_envelope
 from .spectrum import amplitude_spectrum, envelope_spectrum, tsa_sideband_table
@@ -175,6 +175,12 @@ def analyze_signal(
     x = as_signal(x, min_length=8)
     fs = check_fs(fs)
     teeth = check_teeth(teeth)
+    for name, values in (
+        ("residual_variances", residual_variances),
+        ("envelope_variances", envelope_variances),
+    ):
+        for i, v in enumerate(values):
+            check_range(f"{name}[{i}]", v, 0.0, low_inclusive=True)
     table_harmonics = check_integer("table_harmonics", table_harmonics, 1)
     table_sidebands = check_integer("table_sidebands", table_sidebands, 0)
     tsa = time_synchronous_average(

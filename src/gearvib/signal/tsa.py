@@ -512,6 +512,10 @@ def _default_points(fs: float, shaft_hz: float) -> int:
     return int(2 ** math.ceil(math.log2(max(fs / shaft_hz, 16))))
 
 
+#: Largest spread (standard deviation / mean) of a tacho's pulse intervals: a real tacho at a
+#: speed that wanders by a few per cent stays far below; noise crossing the threshold does not.
+MAX_PULSE_SPREAD = 0.25
+
 #: Largest memory the angular resampling may take [bytes]; a larger request is refused up front
 #: with the memory it would need.
 MAX_RESAMPLE_BYTES = 4 * 2**30
@@ -700,6 +704,16 @@ def time_synchronous_average(
             raise ParameterError("tacho", f"{tach.size} samples", f"{x.size} samples, like signal")
         pulse_times = detect_pulses(tach, fs, threshold=tacho_threshold)
         source = "tacho"
+        gaps = np.diff(pulse_times)
+        if gaps.size >= 4:
+            spread = float(np.std(gaps) / np.mean(gaps))
+            if spread > MAX_PULSE_SPREAD:
+                raise ParameterError(
+                    "tacho",
+                    f"{pulse_times.size} crossings whose intervals vary by {spread:.0%}",
+                    "a pulse train of a tachometer (its intervals within "
+                    f"{MAX_PULSE_SPREAD:.0%} of each other; is it the right channel?)",
+                )
     elif pulse_times is not None:
         source = "pulses"
     elif shaft_hz is not None and not track_speed:
