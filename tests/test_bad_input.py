@@ -359,3 +359,22 @@ def test_run_variances_are_named_as_given():
         lambda: gv.analyze_signal(x, 51200.0, teeth=23, shaft_hz=30.0, residual_variances=[np.nan])
     )
     assert message.startswith("residual_variances[0] = nan")
+
+
+def test_undefined_indicators_say_why():
+    constant = gv.indicators(np.ones(51200), 51200.0, teeth=23, shaft_hz=30.0)
+    assert math.isnan(constant["kurtosis"]) and constant["rms"] == 1.0
+    assert "constant" in constant.undefined["kurtosis"]
+    assert set(constant.undefined) == {k for k, v in constant.items() if not math.isfinite(v)}
+    noise = gv.indicators(
+        np.random.default_rng(0).standard_normal(51200), 51200.0, teeth=23, shaft_hz=30.0
+    )
+    assert noise.undefined == {} and all(math.isfinite(v) for v in noise.values())
+    one = gv.analyze_signal(
+        gv.signal.synthetic_gear_signal(fs=25600.0, duration=1.0, teeth=1, shaft_hz=30.0),
+        25600.0,
+        teeth=1,
+        shaft_hz=30.0,
+    )
+    assert "difference signal is zero" in one.indicators.undefined["FM4"]
+    assert one.summary()["undefined"]["indicators.FM4"] == one.indicators.undefined["FM4"]

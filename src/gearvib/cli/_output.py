@@ -110,7 +110,7 @@ def write(path: Path, writer: Callable[[Path], object]) -> Path:
 
 def _finite(value, path: str, undefined: dict):
     if isinstance(value, float) and not math.isfinite(value):
-        undefined[path] = "not defined for this input (NaN or infinite)"
+        undefined.setdefault(path, "not defined for this input (NaN or infinite)")
         return None
     if isinstance(value, dict):
         return {

@@ -232,7 +232,8 @@ def _print_one(summary, result):
     )
     width = max(len(k) for k in result.indicators)
     for k, v in result.indicators.items():
-        shown = f"{v:.6g}" if math.isfinite(v) else "undefined (not defined for this input)"
+        why = getattr(result.indicators, "undefined", {}).get(k, "not defined for this input")
+        shown = f"{v:.6g}" if math.isfinite(v) else f"undefined: {why}"
         typer.echo(f"  {k:<{width}}  {shown}")
     first = table[table["harmonic"] == 1]
     typer.echo(f"sidebands of 1 x mesh ({table.attrs['relative_to']}):")

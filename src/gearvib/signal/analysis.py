@@ -97,6 +97,9 @@ class GearAnalysis:
             "n_revolutions": self.tsa.n_revolutions,
             "points_per_rev": self.tsa.points_per_rev,
             "indicators": dict(self.indicators),
+            "undefined": {
+                f"indicators.{k}": v for k, v in getattr(self.indicators, "undefined", {}).items()
+            },
         }
 
     def plot(self, kind: str = "spectrum", **kwargs: Any) -> Any:

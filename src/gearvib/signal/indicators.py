@@ -62,6 +62,7 @@ from .tsa import (
 )
 
 __all__ = [
+    "Indicators",
     "rms",
     "peak",
     "peak_to_peak",
@@ -536,6 +537,12 @@ def indicators_from_tsa(
         in units of the signal squared.
     baseline_variance : float, optional
         Residual variance of the healthy gear (NA4*), in units of the signal squared.
+
+    Returns
+    -------
+    Indicators
+        Indicator name -> value (a dict), NaN where undefined for the input, with the reason
+        in ``.undefined``.
     """
     avg = tsa.average if isinstance(tsa, TSAResult) else as_signal(tsa, "tsa", 4)
     teeth = check_teeth(teeth)
@@ -553,7 +560,7 @@ def indicators_from_tsa(
     y = regular_signal(avg, teeth)
     env = nb4_envelope(avg, teeth)
     base = _mean_variance(r, residual_variances) if baseline_variance is None else baseline_variance
-    return {
+    values = {
         "rms": rms(avg),
         "peak": peak(avg),
         "peak_to_peak": peak_to_peak(avg),
@@ -572,6 +579,78 @@ def indicators_from_tsa(
         "sideband_index": sideband_index(avg, teeth),
         "energy_operator": energy_operator(avg),
     }
+    return Indicators(values, _reasons(values, avg, d, r, y, env, base))
+
+
+#: What each indicator is computed from, to say why it is undefined for an input.
+_DEPENDS = {
+    "skewness": "average",
+    "kurtosis": "average",
+    "crest_factor": "average",
+    "energy_operator": "average",
+    "sideband_level_factor": "average",
+    "sideband_index": "average",
+    "FM0": "regular",
+    "FM4": "difference",
+    "M6A": "difference",
+    "M8A": "difference",
+    "energy_ratio": "regular",
+    "NA4": "residual",
+    "NA4*": "baseline",
+    "NB4": "envelope",
+}
+_WHY = {
+    "average": "the time-synchronous average is constant (zero variance)",
+    "regular": "the average has no mesh harmonic (nothing to divide by)",
+    "difference": "the difference signal is zero: nothing in the average beyond the mesh "
+    "harmonics, their first sidebands and the shaft orders",
+    "residual": "the residual signal is zero: nothing in the average beyond the mesh harmonics "
+    "and the shaft orders",
+    "baseline": "no baseline variance (the healthy residual's variance is zero or not given)",
+    "envelope": "the envelope of the mesh band is constant",
+}
+
+
+def _reasons(values, avg, d, r, y, env, base) -> dict[str, str]:
+    """Why each non-finite indicator is undefined for this input."""
+    scale = max(float(np.max(np.abs(avg))), np.finfo(float).tiny)
+
+    def flat(a) -> bool:
+        return float(np.std(a)) <= 1e-12 * scale
+
+    zero = {
+        "average": flat(avg),
+        "regular": flat(y),
+        "difference": flat(d),
+        "residual": flat(r),
+        "baseline": not base > 0,
+        "envelope": flat(env),
+    }
+    out = {}
+    for name, v in values.items():
+        if math.isfinite(v):
+            continue
+        cause = _DEPENDS.get(name)
+        if zero["average"]:
+            cause = "average"
+        out[name] = _WHY[cause] if cause and zero[cause] else "not defined for this input"
+    return out
+
+
+class Indicators(dict):
+    """Indicator name -> value, and for each one undefined for the input (NaN) the reason.
+
+    Parameters
+    ----------
+    values : mapping
+        Indicator name -> value (NaN where undefined).
+    undefined : mapping
+        Indicator name -> why it is undefined for this input.
+    """
+
+    def __init__(self, values, undefined=None):
+        super().__init__(values)
+        self.undefined: dict[str, str] = dict(undefined or {})
 
 
 def indicators(
@@ -610,8 +689,10 @@ def indicators(
 
     Returns
     -------
-    dict
-        Indicator name -> value, in the order of :data:`INDICATOR_NAMES`.
+    Indicators
+        Indicator name -> value, in the order of :data:`INDICATOR_NAMES` (a dict); NaN where
+        an indicator is undefined for the input, and ``.undefined`` says why (the kurtosis of a
+        constant signal, FM4 when nothing is left beyond the mesh harmonics ...).
 
     Examples
     --------
