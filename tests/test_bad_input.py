@@ -113,19 +113,46 @@ def test_a_failed_write_leaves_nothing(tmp_path):
 
 
 def test_a_full_disk_is_one_line_and_leaves_no_part_file(tmp_path, cli, monkeypatch):
-    import xarray as xr
+    from pathlib import Path
 
-    def full(self, path, *args, **kwargs):
-        with open(path, "wb") as f:
-            f.write(b"\x89HDF")
+    real = Path.write_bytes
+
+    def full(self, data):
+        if ".part" not in self.name:
+            return real(self, data)
+        real(self, data[:100])  # as far as the disk went
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", full)
+    monkeypatch.setattr(Path, "write_bytes", full)
     code, _, err = cli("simulate", "--duration", "0.04s", "--no-plot", "-o", tmp_path)
     assert code == 2
     line = _one_line(err)
     assert "no space left" in line and "response.nc" in line
     assert _leftovers(tmp_path) == [] and not (tmp_path / "response.nc").exists()
+
+
+def test_a_real_file_size_limit_is_one_line_and_no_crash(tmp_path):
+    """``ulimit -f`` as a stand-in for a full disk: the HDF5 library used to print its error
+    and crash the process (segmentation fault) at exit, leaving the partial file."""
+    import os
+    import resource
+    import subprocess
+    import sys
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (50_000, 50_000))
+
+    args = [sys.executable, "-m", "gearvib", "simulate", "--duration", "0.2s", "--no-plot"]
+    out = subprocess.run(
+        [*args, "-o", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        preexec_fn=limit,
+        env={**os.environ, "COLUMNS": "200"},
+    )
+    assert out.returncode == 2, (out.returncode, out.stderr[-500:])
+    assert "no space left" in _one_line(out.stderr)
+    assert list((tmp_path / "out").iterdir()) == []
 
 
 def test_a_bad_second_file_writes_no_figure_of_the_first(tmp_path, cli):

@@ -86,7 +86,9 @@ def written(path: Path) -> Iterator[Path]:
     except OSError as exc:
         _remove(tmp)
         if exc.errno in NO_SPACE:
-            raise GearvibError(f"no space left to write {path} ({exc.strerror})") from None
+            raise GearvibError(
+                f"no space left to write {path} ({os.strerror(exc.errno).lower()})"
+            ) from None
         raise
     except BaseException:
         _remove(tmp)

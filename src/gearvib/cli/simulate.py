@@ -257,7 +257,10 @@ def simulate(
             warnings.simplefilter("ignore")  # zarr v3 notes on string coordinates
             ds.to_zarr(tmp, mode="w")
     else:
-        data_path = write(out / "response.nc", ds.to_netcdf)
+        # encoded in memory, then written as plain bytes: a full disk is then an ordinary
+        # OSError, where the HDF5 library, failing in mid-write, crashed the process at exit
+        encoded = bytes(ds.to_netcdf())
+        data_path = write(out / "response.nc", lambda tmp: tmp.write_bytes(encoded))
     csv_path = None
     if csv:
         table = resp.to_pandas()

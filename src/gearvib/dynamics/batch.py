@@ -159,8 +159,13 @@ def simulate_batch(
         ds.attrs["case_key"] = key
         tmp = folder / f".case-{i:05d}.nc.part"
         with _NETCDF_LOCK:  # the netCDF/HDF5 libraries are not thread-safe
-            ds.to_netcdf(tmp)
-        os.replace(tmp, path)
+            encoded = bytes(ds.to_netcdf())  # in memory: a full disk is a plain OSError
+        try:
+            tmp.write_bytes(encoded)
+            os.replace(tmp, path)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
         return path
 
     items = list(enumerate(cases))

@@ -559,6 +559,8 @@ def indicators_from_tsa(
     r = residual_signal(avg, teeth, shaft_harmonics=shaft_harmonics)
     y = regular_signal(avg, teeth)
     env = nb4_envelope(avg, teeth)
+    if baseline_variance is not None:
+        baseline_variance = check_range("baseline_variance", baseline_variance, 0.0)
     base = _mean_variance(r, residual_variances) if baseline_variance is None else baseline_variance
     values = {
         "rms": rms(avg),
