@@ -205,7 +205,8 @@ class Response:
             ``channel``, ``unit``, ``mean``, ``rms``, ``peak``, ``peak_to_peak``, ``kurtosis``,
             ``dominant_frequencies`` [Hz], ``contact_loss_fraction``, ``samples``, ``fs`` [Hz]
             and the run's speed, torque, mesh frequency, settling time, periodicity error and
-            wall time; ``units`` maps each of them to its unit ("" when dimensionless).
+            wall time; ``units`` maps each of them to its unit ("" when dimensionless), and
+            ``undefined`` says why a value is NaN (the kurtosis of a constant channel).
         """
         from ..signal.indicators import kurtosis
 
@@ -253,6 +254,11 @@ class Response:
                 )
                 if k in self.metadata
             },
+            "undefined": (
+                {"kurtosis": "the channel is constant (zero variance)"}
+                if not float(np.std(x)) > 0
+                else {}
+            ),
         }
 
     def to_signal(self, names: Sequence[str] = ("dte", "mesh_force", "sensor")) -> Signal:
