@@ -20,6 +20,24 @@ from ..errors import GearvibError, ParameterError
 NO_SPACE = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 
 
+def status(message: str):
+    """A spinner with ``message`` on stderr while a long step runs, when stderr is a terminal;
+    nothing otherwise (pipes, files, tests).
+
+    Parameters
+    ----------
+    message : str
+        What is being done.
+    """
+    import sys
+
+    if not sys.stderr.isatty():
+        return contextlib.nullcontext()
+    from rich.console import Console
+
+    return Console(stderr=True).status(message, spinner="dots")
+
+
 def prepare_folder(out: Path, flag: str = "--out") -> Path:
     """Make sure ``out`` is a folder the command can write to, before it computes anything.
 

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ._output import json_text, prepare_folder
+from ._output import json_text, prepare_folder, status
 
 
 def register(app: typer.Typer) -> None:
@@ -76,21 +76,24 @@ def analyze(
     history_r: list[float] = []
     history_e: list[float] = []
     summaries = []
-    for file in paths or [None]:
-        summary, result = _analyze_one(
-            file,
-            teeth,
-            speed,
-            tacho,
-            pulses_per_rev,
-            rate0,
-            channel,
-            points_per_rev,
-            out,
-            plot,
-            history_r,
-            history_e,
-        )
+    for i, file in enumerate(paths or [None]):
+        what = "the synthetic signal" if file is None else f"{file.name}"
+        count = f" ({i + 1} of {len(paths)})" if len(paths) > 1 else ""
+        with status(f"analysing {what}{count}"):
+            summary, result = _analyze_one(
+                file,
+                teeth,
+                speed,
+                tacho,
+                pulses_per_rev,
+                rate0,
+                channel,
+                points_per_rev,
+                out,
+                plot,
+                history_r,
+                history_e,
+            )
         vr, ve = result.run_variances()
         history_r.append(vr)
         history_e.append(ve)

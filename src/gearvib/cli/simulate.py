@@ -20,7 +20,7 @@ from typing import Annotated
 import typer
 
 from ..errors import ParameterError, check_range
-from ._output import json_text, prepare_folder, write, written
+from ._output import json_text, prepare_folder, status, write, written
 
 
 def register(app: typer.Typer) -> None:
@@ -83,18 +83,9 @@ def _housing_keys(table: dict, housing_type) -> dict:
 
 
 def _status():
-    """A spinner on a terminal while the simulation runs (the first run in a new environment
-    compiles the integrator, which takes about ten seconds); nothing otherwise."""
-    import contextlib
-    import sys
-
-    if not sys.stderr.isatty():
-        return contextlib.nullcontext()
-    from rich.console import Console
-
-    return Console(stderr=True).status(
-        "simulating (the first run in a new environment also compiles the integrator, ~10 s)",
-        spinner="dots",
+    """A spinner on a terminal while the simulation runs."""
+    return status(
+        "simulating (the first run in a new environment also compiles the integrator, ~10 s)"
     )
 
 
