@@ -260,7 +260,7 @@ def test_mesh_order_of_a_constant_signal_is_refused():
 
 def test_too_many_teeth_names_teeth(cli, tmp_path):
     code, _, err = cli("analyze", "--teeth", "100000", "--no-plot", "-o", tmp_path)
-    assert code == 2 and _one_line(err).startswith("gearvib: error: teeth = 100000")
+    assert code == 2 and _one_line(err).startswith("gearvib: error: --teeth = 100000")
 
 
 def test_a_record_too_short_for_the_speed_says_so(tmp_path, cli):
@@ -377,7 +377,7 @@ def test_a_channel_that_is_no_tacho_is_named(tmp_path, cli):
         tmp_path,
     )
     line = _one_line(err)
-    assert code == 2 and line.startswith("gearvib: error: tacho = ") and "right channel" in line
+    assert code == 2 and line.startswith("gearvib: error: --tacho = ") and "right channel" in line
 
 
 def test_run_variances_are_named_as_given():
@@ -405,3 +405,35 @@ def test_undefined_indicators_say_why():
     )
     assert "difference signal is zero" in one.indicators.undefined["FM4"]
     assert one.summary()["undefined"]["indicators.FM4"] == one.indicators.undefined["FM4"]
+
+
+def test_large_requests_are_refused_up_front_with_the_memory_they_need(pair, cli, tmp_path):
+    message = _error(lambda: gv.simulate(pair, duration=3e4, fs=1e6))
+    assert message.startswith("duration = 30000.0") and "GiB" in message
+    message = _error(lambda: gv.mesh_stiffness(pair, points_per_mesh=100000, revolutions=100))
+    assert message.startswith("points_per_mesh = 100000") and "GiB" in message
+    code, _, err = cli("analyze", "--points-per-rev", "100000000", "--no-plot", "-o", tmp_path)
+    assert code == 2 and _one_line(err).startswith("gearvib: error: --points-per-rev = 100000000")
+
+
+@pytest.mark.parametrize("value", ["nan", "1kg", "-1mm"])
+def test_a_bad_backlash_names_the_flag(cli, tmp_path, value):
+    code, _, err = cli("simulate", "--backlash", value, "--no-plot", "-o", tmp_path)
+    assert code == 2 and _one_line(err).startswith("gearvib: error: --backlash = ")
+
+
+def test_an_unknown_housing_key_lists_the_keys(cli, tmp_path):
+    config = tmp_path / "pair.toml"
+    config.write_text("[simulation.housing]\nmas = 5\n")
+    code, _, err = cli("simulate", "--config", config, "--no-plot", "-o", tmp_path)
+    line = _one_line(err)
+    assert code == 2 and "housing.mas" in line and "mass, stiffness, damping" in line
+
+
+@pytest.mark.parametrize("value", [-1.0, 0.0, math.nan])
+def test_a_bad_baseline_variance_is_refused(value):
+    x = np.random.default_rng(5).standard_normal(51200)
+    message = _error(
+        lambda: gv.indicators(x, 51200.0, teeth=23, shaft_hz=30.0, baseline_variance=value)
+    )
+    assert message.startswith("baseline_variance = ")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from pathlib import Path
 from typing import Annotated
@@ -79,7 +80,7 @@ def analyze(
     for i, file in enumerate(paths or [None]):
         what = "the synthetic signal" if file is None else f"{file.name}"
         count = f" ({i + 1} of {len(paths)})" if len(paths) > 1 else ""
-        with status(f"analysing {what}{count}"):
+        with status(f"analysing {what}{count}"), _as_flags():
             summary, result = _analyze_one(
                 file,
                 teeth,
@@ -110,6 +111,31 @@ def analyze(
         return
     for summary, result in summaries:
         _print_one(summary, result)
+
+
+#: The API's parameter names -> the flags that set them, for errors in the user's terms.
+_FLAGS = {
+    "teeth": "--teeth",
+    "shaft_hz": "--shaft-hz",
+    "tacho": "--tacho",
+    "pulses_per_rev": "--pulses-per-rev",
+    "fs": "--fs",
+    "channel": "--channel",
+    "points_per_rev": "--points-per-rev",
+}
+
+
+@contextlib.contextmanager
+def _as_flags():
+    """Errors of the analysis under the flag's name when a flag set the parameter."""
+    from ..errors import ParameterError
+
+    try:
+        yield
+    except ParameterError as exc:
+        if exc.name in _FLAGS:
+            raise ParameterError(_FLAGS[exc.name], exc.value, exc.allowed) from None
+        raise
 
 
 #: Indicators in the signal's own unit; the others are ratios (dimensionless).

@@ -54,6 +54,14 @@ DEFAULT_FS = 51_200.0
 _PARAM_FIELDS = {f.name for f in dataclasses.fields(DynamicParameters)}
 
 
+#: Largest memory a simulated response may take [bytes]; a longer record is refused up front
+#: with the memory it would need.
+MAX_OUTPUT_BYTES = 8 * 2**30
+#: Arrays of n_samples per DOF a response holds (displacement, velocity, acceleration, and
+#: the recording's buffers).
+OUTPUT_ARRAYS_PER_DOF = 4
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class RunOptions:
     """The checked options of a run (:func:`check_run_options`).
@@ -184,6 +192,17 @@ def check_run_options(
     n_out = int(round(duration * fs))
     if n_out < 2:
         raise ParameterError("fs", fs, f"at least 2 samples over the duration {duration:g} s")
+    dofs = 8 if n_dofs is None else n_dofs
+    need = OUTPUT_ARRAYS_PER_DOF * dofs * 8 * n_out + 8 * 8 * n_out  # the motion, the mesh signals
+    if need > MAX_OUTPUT_BYTES:
+        longest = MAX_OUTPUT_BYTES / need * duration
+        raise ParameterError(
+            "duration",
+            duration,
+            f"at most {longest:.4g} s at fs = {fs:g} Hz: {duration:g} s would need "
+            f"{need / 2**30:.3g} GiB for the response (the limit is "
+            f"{MAX_OUTPUT_BYTES / 2**30:g} GiB)",
+        )
     settle_tolerance = check_range("settle_tolerance", settle_tolerance, 0.0, 1.0)
     if step is None:
         step_factor = check_step_factor(step_factor)

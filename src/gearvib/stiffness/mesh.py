@@ -563,6 +563,13 @@ class MeshStiffness:
         return plot_mesh_stiffness(self, ax=ax, **kwargs)
 
 
+#: Largest memory the tables of one mesh-stiffness computation may take [bytes]; a larger grid
+#: is refused up front with the memory it would need.
+MAX_TABLE_BYTES = 8 * 2**30
+#: Arrays of angles x teeth the computation holds at once (stiffness, contact, positions, ...).
+_TABLE_ARRAYS = 6
+
+
 def mesh_stiffness(
     pair: GearPair,
     *,
@@ -622,6 +629,16 @@ def mesh_stiffness(
     if revolutions is None:
         revolutions = pair.hunting_revolutions if any(f.gear == "gear" for f in faults) else 1
     revolutions = check_integer("revolutions", revolutions, 1, 100000)
+    z1 = pair.pinion.teeth
+    need = _TABLE_ARRAYS * 8 * z1 * z1 * points_per_mesh * revolutions
+    if need > MAX_TABLE_BYTES:
+        raise ParameterError(
+            "points_per_mesh",
+            points_per_mesh,
+            f"at most {MAX_TABLE_BYTES // (_TABLE_ARRAYS * 8 * z1 * z1 * revolutions)} over "
+            f"{revolutions} revolution(s): {points_per_mesh} would need {need / 2**30:.3g} GiB "
+            f"(the limit is {MAX_TABLE_BYTES / 2**30:g} GiB)",
+        )
     contact, grid_index, m_max = pair._contact_on_grid(points_per_mesh, revolutions)
     # Every tooth passes the same grid of LOA positions: s_start + m * rb1 * step.
     step = pair.mesh_angle / points_per_mesh
