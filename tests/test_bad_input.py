@@ -437,3 +437,24 @@ def test_a_bad_baseline_variance_is_refused(value):
         lambda: gv.indicators(x, 51200.0, teeth=23, shaft_hz=30.0, baseline_variance=value)
     )
     assert message.startswith("baseline_variance = ")
+
+
+def test_zarr_output_is_whole_or_absent(tmp_path, cli, monkeypatch):
+    pytest.importorskip("zarr")
+    code, _, err = cli(
+        "simulate", "--duration", "0.04s", "--no-plot", "--format", "zarr", "-o", tmp_path
+    )
+    assert code == 0, err
+    assert (tmp_path / "response.zarr").is_dir() and _leftovers(tmp_path) == []
+    import xarray as xr
+
+    def broken(self, store, *args, **kwargs):
+        (store / "partial").mkdir(parents=True)
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(xr.Dataset, "to_zarr", broken)
+    code, _, err = cli(
+        "simulate", "--duration", "0.04s", "--no-plot", "--format", "zarr", "-o", tmp_path
+    )
+    assert code == 2 and "no space left" in _one_line(err)
+    assert _leftovers(tmp_path) == [] and (tmp_path / "response.zarr").is_dir()  # the old one kept
