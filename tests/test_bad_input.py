@@ -62,10 +62,12 @@ def _no_work(monkeypatch):
         raise AssertionError("computed before the output folder was checked")
 
     import gearvib.dynamics
+    import gearvib.signal.analysis
     import gearvib.stiffness
 
     monkeypatch.setattr(gearvib.dynamics, "simulate", too_late)
     monkeypatch.setattr(gearvib.stiffness, "mesh_stiffness", too_late)
+    monkeypatch.setattr(gearvib.signal.analysis, "analyze_signal", too_late)
 
 
 @pytest.mark.parametrize("command", ["simulate", "stiffness", "analyze"])
@@ -197,9 +199,12 @@ def test_analyze_json_has_no_nan_and_names_what_is_undefined(tmp_path, cli):
 
 def test_json_text_is_strict_and_keeps_finite_values():
     payload = {"a": 1.5, "b": math.nan, "c": [1.0, math.inf], "d": {"e": np.float64("nan")}}
+    payload["f"] = np.float32("nan")
+    payload["g"] = np.float32(2.5)
     data = _strict_json(_output.json_text(payload))
     assert data["a"] == 1.5 and data["b"] is None and data["c"] == [1.0, None]
-    assert set(data["undefined"]) == {"b", "c[1]", "d.e"}
+    assert data["g"] == 2.5 and data["f"] is None
+    assert set(data["undefined"]) == {"b", "c[1]", "d.e", "f"}
     many = _strict_json(_output.json_text([payload, {"x": 2.0}]))
     assert many[1] == {"x": 2.0, "undefined": {}}
 
@@ -237,7 +242,7 @@ def test_faults_that_leave_no_tooth_in_contact_are_refused(pair):
 )
 def test_a_value_given_in_the_shown_unit_gets_an_si_hint(kwargs, hint):
     message = _error(lambda: gv.Gear(teeth=23, **kwargs))
-    assert "the API takes SI units" in message and hint in message
+    assert "a bare number is in SI units" in message and hint in message
 
 
 def test_a_value_out_of_range_in_si_gets_no_hint():
@@ -458,3 +463,41 @@ def test_zarr_output_is_whole_or_absent(tmp_path, cli, monkeypatch):
     )
     assert code == 2 and "no space left" in _one_line(err)
     assert _leftovers(tmp_path) == [] and (tmp_path / "response.zarr").is_dir()  # the old one kept
+
+
+def test_a_step_too_small_is_refused_before_it_exhausts_the_memory(pair, healthy):
+    for kw, name in (({"step_factor": 1e-9}, "step_factor"), ({"step": 1e-15}, "step")):
+        message = _error(lambda kw=kw: gv.simulate(pair, mesh=healthy, duration=0.04, **kw))
+        assert message.startswith(f"{name} = ") and "steps per mesh period" in message
+
+
+def test_a_one_channel_csv_with_a_unit_reads_back(tmp_path):
+    path = tmp_path / "one.csv"
+    gv.io.write_csv(path, gv.Signal(np.arange(10.0), 100.0, ("acc",), ("m/s^2",)))
+    back = gv.read_signal(path)
+    assert back.channels == ("acc",) and back.units == ("m/s^2",) and back.n_samples == 10
+
+
+def test_no_si_hint_when_the_user_typed_the_unit(cli, tmp_path):
+    code, _, err = cli("stiffness", "--fault", "crack:depth=100mm", "--no-plot", "-o", tmp_path)
+    line = _one_line(err)
+    assert code == 2 and line.startswith("gearvib: error: --fault crack.depth") and "SI" not in line
+    code, _, err = cli("stiffness", "--fault", "crack:depth=2", "--no-plot", "-o", tmp_path)
+    assert code == 2 and "a bare number is in SI units: 2 mm is 0.002" in _one_line(err)
+
+
+def test_simulate_and_indicators_refuse_wrong_types(pair):
+    crack = gv.RootCrack(depth=1e-3)
+    assert gv.simulate(pair, faults=crack, duration=0.04, points_per_mesh=16).dte.size == 2048
+    assert _error(lambda: gv.simulate(pair, faults=5, duration=0.04)).startswith("faults = 5")
+    assert _error(lambda: gv.simulate(pair, parameters="x")).startswith("parameters = 'str'")
+    assert _error(lambda: gv.mesh_stiffness(pair, faults="crack")).startswith("faults = 'crack'")
+    x = np.random.default_rng(6).standard_normal(51200)
+    for kw, start in (
+        ({"residual_variances": 1.0}, "residual_variances = 1.0"),
+        ({"residual_variances": [math.nan]}, "residual_variances[0] = nan"),
+        ({"pulse_times": "abc"}, "pulse_times = 'abc'"),
+    ):
+        args = {"shaft_hz": 30.0} if "pulse_times" not in kw else {}
+        message = _error(lambda kw=kw, args=args: gv.indicators(x, 51200.0, teeth=23, **args, **kw))
+        assert message.startswith(start), message

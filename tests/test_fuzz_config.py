@@ -47,7 +47,10 @@ fault_text = st.builds(
 def _finite(fault) -> bool:
     """No NaN or infinity in the fault, but a spall's ``width = inf``, which is its documented
     across-the-face value (given as None)."""
-    for name in ("depth", "angle", "start", "width", "length", "area_fraction", "face_start"):
+    for name in (
+        "depth", "angle", "start", "width", "length", "area_fraction", "face_start", "radius",
+        "face_position", "band", "pit_length", "pit_width", "pit_depth",
+    ):  # fmt: skip
         v = getattr(fault, name, None)
         if name == "width" and fault.kind == "spall" and v == math.inf:
             continue
@@ -56,7 +59,12 @@ def _finite(fault) -> bool:
     return True
 
 
-@settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=1500,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 @given(fault_text)
 def test_fault_syntax_gives_a_fault_or_a_one_line_error(text):
     try:
@@ -180,7 +188,12 @@ config_text = st.builds(
 )
 
 
-@settings(max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=1500,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 @given(config_text)
 def test_configurations_give_a_pair_or_a_one_line_error(text):
     try:
@@ -203,7 +216,13 @@ def test_configurations_give_a_pair_or_a_one_line_error(text):
 
 @pytest.mark.parametrize(
     "text",
-    ["crack:depth=nanmm", "crack:depth=infmm", "pit:length=1e400mm,width=4mm,depth=1mm"],
+    [
+        "crack:depth=nanmm",
+        "crack:depth=infmm",
+        "pit:length=1e400mm,width=4mm,depth=1mm",
+        "chipping:radius=1e400mm",
+        "broken:radius=1e400",
+    ],
 )
 def test_non_finite_quantities_are_refused(text):
     with pytest.raises(gv.ParameterError):

@@ -399,7 +399,12 @@ def fault_from_spec(kind: str, fields: dict[str, Any], source: str = "fault"):
             None,
             f"a value: {cls.kind} needs {', '.join(required)}",
         )
-    return cls(**kw)
+    try:
+        return cls(**kw)
+    except ParameterError as exc:
+        if source.startswith("--"):  # the flag the user typed, then the field
+            raise ParameterError(f"{source} {exc.name}", exc.value, exc.allowed) from None
+        raise
 
 
 def parse_fault(text: str):

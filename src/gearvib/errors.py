@@ -6,6 +6,8 @@ parameter, the value given and the allowed range, so that the CLI can print it a
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 from typing import Any
 
@@ -14,6 +16,8 @@ __all__ = [
     "ParameterError",
     "FittedRangeWarning",
     "check_range",
+    "given_with_unit",
+    "values_with_units",
     "check_integer",
 ]
 
@@ -45,6 +49,41 @@ class ParameterError(GearvibError, ValueError):
 
 class FittedRangeWarning(UserWarning):
     """A fitted formula is used outside the range of arguments it was fitted on."""
+
+
+#: SI values that the user wrote with a unit (``"100mm"``) while reading a command line or a
+#: configuration (:func:`values_with_units`): a range error on one of them gets no hint that a
+#: bare number is SI. None outside such a reading (the API: every number is SI).
+_WITH_UNITS: contextvars.ContextVar[set | None] = contextvars.ContextVar("with_units", default=None)
+
+
+@contextlib.contextmanager
+def values_with_units():
+    """While reading user input with units: remember which values came with one.
+
+    Yields
+    ------
+    None
+    """
+    token = _WITH_UNITS.set(set())
+    try:
+        yield
+    finally:
+        _WITH_UNITS.reset(token)
+
+
+def given_with_unit(value: float) -> None:
+    """Note that ``value`` [SI] was written by the user with its unit (by
+    :func:`gearvib.units.parse_quantity`), so that its range error gives no SI hint.
+
+    Parameters
+    ----------
+    value : float
+        The value [SI units].
+    """
+    seen = _WITH_UNITS.get()
+    if seen is not None:
+        seen.add(float(value))
 
 
 def _fmt(x: float) -> str:
@@ -109,13 +148,13 @@ def check_range(
         shown = v * scale if math.isfinite(v) else v
         u = f" {unit}" if unit else ""
         allowed = f"a value in {lo}{_fmt(low * scale)}, {_fmt(high * scale)}{hi}{u}"
-        if scale != 1.0 and unit and math.isfinite(v):
+        if scale != 1.0 and unit and math.isfinite(v) and v not in (_WITH_UNITS.get() or ()):
             # the value is in range as a number of the shown unit: given in that unit, not SI
             as_shown = (v >= low * scale if low_inclusive else v > low * scale) and (
                 v <= high * scale if high_inclusive else v < high * scale
             )
             if as_shown:
-                allowed += f" (the API takes SI units: {v:g} {unit} is {v / scale:.6g})"
+                allowed += f" (a bare number is in SI units: {v:g} {unit} is {v / scale:.6g})"
         raise ParameterError(name, float(f"{shown:.6g}"), allowed)
     return v
 

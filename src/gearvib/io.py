@@ -365,6 +365,12 @@ def read_csv(
             if delimiter is None:
                 counts = {d: first.count(d) for d in (",", ";", "\t")}
                 delimiter = max(counts, key=counts.get) if max(counts.values()) else r"\s+"
+                if delimiter == r"\s+" and _float_or_none(first.split()[0]) is None:
+                    # a header and no separator: one named column ("acc [m/s^2]") unless
+                    # the data rows have several whitespace-separated numbers
+                    second = next((ln.strip() for ln in fh if ln.strip()), "")
+                    if len(second.split()) <= 1:
+                        delimiter = ","
             fields = [f.strip().strip('"') for f in re.split(delimiter, first)]
             has_header = any(_float_or_none(f) is None for f in fields)
         with _open_text(path) as fh:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 
-from .errors import ParameterError
+from .errors import ParameterError, given_with_unit
 
 __all__ = ["parse_quantity", "UNITS"]
 
@@ -72,4 +72,6 @@ def parse_quantity(value: str | float | int, dimension: str, name: str = "value"
     if unit not in norm:
         units = ", ".join(u for u in table if u)
         raise ParameterError(name, value, f"a unit of {dimension} ({units})")
-    return number * norm[unit]
+    si = number * norm[unit]
+    given_with_unit(si)  # its range error then gets no "a bare number is SI" hint
+    return si

@@ -19,7 +19,7 @@ import sys
 
 import typer
 
-from ..errors import GearvibError
+from ..errors import GearvibError, values_with_units
 
 COMMAND_MODULES: tuple[str, ...] = ("stiffness", "analyze", "simulate")
 
@@ -121,7 +121,8 @@ def main(argv: list[str] | None = None) -> None:
     Only the user's errors are caught (see the module docstring); a bug's exception propagates.
     """
     try:
-        status = app(args=argv, prog_name="gearvib", standalone_mode=False)
+        with values_with_units():
+            status = app(args=argv, prog_name="gearvib", standalone_mode=False)
     except (GearvibError, *FILE_ERRORS) as exc:
         fail(str(exc))
     except ImportError as exc:

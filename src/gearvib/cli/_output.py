@@ -14,6 +14,8 @@ import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import GearvibError, ParameterError
 
 #: Errors of a full disk or a file size limit: one line naming the file.
@@ -129,6 +131,8 @@ def write(path: Path, writer: Callable[[Path], object]) -> Path:
 
 
 def _finite(value, path: str, undefined: dict):
+    if isinstance(value, np.floating):
+        value = float(value)  # float32 and the like are not floats
     if isinstance(value, float) and not math.isfinite(value):
         undefined.setdefault(path, "not defined for this input (NaN or infinite)")
         return None

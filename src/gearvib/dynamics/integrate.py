@@ -70,6 +70,9 @@ STABILITY_LIMIT = 2.5
 #: Default omega_max * h: converged to better than 1e-3 of the peak-to-peak DTE on the study's
 #: pair (tests/dynamics/test_integrate.py, benchmarks/bench_dynamics.py).
 DEFAULT_STEP_FACTOR = 0.5
+#: Most RK4 steps one mesh period may take (the default takes a few hundred): a smaller step
+#: would take hours and more memory than the machine has, and is refused.
+MAX_STEPS_PER_MESH = 100_000
 #: Largest change of k_m within one step, relative to its mean.
 MAX_STIFFNESS_CHANGE = 0.05
 
@@ -201,6 +204,17 @@ def make_schedule(
     w = mesh.contact_stiffness
     kmean = model.mean_mesh_stiffness
     dk = np.abs(np.diff(w, axis=1)).max() / kmean if w.shape[1] > 1 else 0.0
+    lengths = np.diff(pts)
+    total = int(np.sum(np.ceil(lengths / (omega * h_target) - 1e-9)))
+    if total > MAX_STEPS_PER_MESH:
+        which = "step" if step is not None else "step_factor"
+        given = step if step is not None else step_factor
+        raise ParameterError(
+            which,
+            given,
+            f"a step that takes at most {MAX_STEPS_PER_MESH} steps per mesh period: this one "
+            f"takes {total:.3g} (the default takes a few hundred)",
+        )
     phi0, dphi, brk = [], [], []
     is_break = np.zeros(pts.size, bool)
     for b in breaks:

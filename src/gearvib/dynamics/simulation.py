@@ -57,9 +57,9 @@ _PARAM_FIELDS = {f.name for f in dataclasses.fields(DynamicParameters)}
 #: Largest memory a simulated response may take [bytes]; a longer record is refused up front
 #: with the memory it would need.
 MAX_OUTPUT_BYTES = 8 * 2**30
-#: Arrays of n_samples per DOF a response holds (displacement, velocity, acceleration, and
-#: the recording's buffers).
-OUTPUT_ARRAYS_PER_DOF = 4
+#: Arrays of n_samples per DOF a response holds at its peak (displacement, velocity,
+#: acceleration, the recording's buffers, the xarray copy and the encoded file).
+OUTPUT_ARRAYS_PER_DOF = 10  # measured: 6.2 GB at 10.2 M samples of 6 DOFs
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -220,6 +220,19 @@ def check_run_options(
     )
 
 
+def _faults(faults) -> tuple:
+    """The faults as a tuple: one fault, or a sequence of them."""
+    from ..stiffness import ToothFault
+
+    if faults is None:
+        return ()
+    if isinstance(faults, ToothFault):
+        return (faults,)
+    if isinstance(faults, (str, bytes)) or not hasattr(faults, "__iter__"):
+        raise ParameterError("faults", faults, "a fault or a sequence of faults")
+    return tuple(faults)
+
+
 def _mesh_for(pair: GearPair, faults, points_per_mesh, revolutions) -> MeshStiffness:
     if revolutions is None:
         on_gear = any(getattr(f, "gear", "pinion") == "gear" for f in faults)
@@ -341,6 +354,8 @@ def simulate(
             f"({', '.join(sorted(_PARAM_FIELDS))})",
         )
     params = DynamicParameters() if parameters is None else parameters
+    if not isinstance(params, DynamicParameters):
+        raise ParameterError("parameters", type(params).__name__, "a DynamicParameters or None")
     if overrides:
         params = dataclasses.replace(params, **overrides)
     speed_rpm = check_range("speed_rpm", speed_rpm, 0.0, 1e5, high_inclusive=True, unit="rpm")
@@ -361,7 +376,7 @@ def simulate(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FittedRangeWarning)
         if mesh is None:
-            mesh = _mesh_for(pair, tuple(faults or ()), points_per_mesh, revolutions)
+            mesh = _mesh_for(pair, _faults(faults), points_per_mesh, revolutions)
         elif not isinstance(mesh, MeshStiffness):
             raise ParameterError("mesh", type(mesh).__name__, "a gearvib.MeshStiffness")
     model = build_model(pair, mesh, speed_rpm=speed_rpm, torque=torque, parameters=params)

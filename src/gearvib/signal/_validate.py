@@ -35,3 +35,10 @@ def check_teeth(teeth: Any) -> int:
     from ..errors import check_integer
 
     return check_integer("teeth", teeth, 1)
+
+
+def check_variances(name: str, values: Any) -> list[float]:
+    """A sequence of variances (>= 0, finite), named ``name[i]`` in errors."""
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise ParameterError(name, values, "a sequence of variances (a list, even of one)")
+    return [check_range(f"{name}[{i}]", v, 0.0, low_inclusive=True) for i, v in enumerate(values)]

@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError, check_integer, check_range
-from ._validate import as_signal, check_fs, check_teeth
+from ._validate import as_signal, check_fs, check_teeth, check_variances
 from .spectrum import band_envelope
 from .tsa import (
     TSAResult,
@@ -546,6 +546,8 @@ def indicators_from_tsa(
     """
     avg = tsa.average if isinstance(tsa, TSAResult) else as_signal(tsa, "tsa", 4)
     teeth = check_teeth(teeth)
+    residual_variances = check_variances("residual_variances", residual_variances)
+    envelope_variances = check_variances("envelope_variances", envelope_variances)
     if 2 * (teeth + sidebands) >= avg.size:
         most = (avg.size - 1) // 2 - sidebands
         raise ParameterError(

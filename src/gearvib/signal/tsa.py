@@ -722,7 +722,12 @@ def time_synchronous_average(
         source = "mesh-tracking"
 
     if pulse_times is not None:
-        tk = np.asarray(pulse_times, dtype=float).ravel()
+        try:
+            tk = np.asarray(pulse_times, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise ParameterError("pulse_times", pulse_times, "pulse times [s], numbers") from None
+        if not np.all(np.isfinite(tk)):
+            raise ParameterError("pulse_times", "NaN or inf", "finite pulse times [s]")
         if tk.size < ppr + 1:
             raise ParameterError(
                 "pulse_times", f"{tk.size} pulses", f"at least {ppr + 1} (one revolution)"

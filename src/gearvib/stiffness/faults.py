@@ -712,6 +712,8 @@ class BrokenTooth(ToothFault):
         super().__post_init__()
         if self.width is not None:
             check_range(f"{self.kind}.width", self.width, 0.0, 2.0, unit="mm", scale=1e3)
+        if self.radius is not None:  # against the gear's own radii when the pair is known
+            check_range(f"{self.kind}.radius", self.radius, 0.0, 10.0, unit="mm", scale=1e3)
         check_range(
             f"{self.kind}.face_start",
             self.face_start,

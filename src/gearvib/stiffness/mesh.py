@@ -618,6 +618,8 @@ def mesh_stiffness(
     order = check_integer("order", order, 2, 200)
     if isinstance(faults, ToothFault):
         faults = (faults,)  # one fault, not in a list
+    if isinstance(faults, (str, bytes)):
+        raise ParameterError("faults", faults, "a fault or a sequence of faults (not a string)")
     try:
         faults = tuple(faults)
     except TypeError:
