@@ -501,3 +501,19 @@ def test_simulate_and_indicators_refuse_wrong_types(pair):
         args = {"shaft_hz": 30.0} if "pulse_times" not in kw else {}
         message = _error(lambda kw=kw, args=args: gv.indicators(x, 51200.0, teeth=23, **args, **kw))
         assert message.startswith(start), message
+
+
+def test_flags_are_named_and_no_infinity_is_printed(tmp_path, cli):
+    code, _, err = cli("stiffness", "--points-per-mesh", "3", "--no-plot", "-o", tmp_path)
+    assert code == 2 and _one_line(err).startswith("gearvib: error: --points-per-mesh = 3")
+    path = tmp_path / "zero.csv"
+    gv.io.write_csv(path, gv.Signal(np.zeros(51200), 25600.0, ("acc",)))
+    code, _, err = cli(
+        "analyze", path, "--teeth", "23", "--tacho", "nope", "--no-plot", "-o", tmp_path
+    )
+    assert code == 2 and _one_line(err).startswith("gearvib: error: --tacho = 'nope'")
+    code, text, _ = cli(
+        "analyze", path, "--teeth", "23", "--shaft-hz", "30", "--no-plot", "-o", tmp_path
+    )
+    assert code == 0 and not NAN.search(text) and not re.search(r"\binf\b", text, re.IGNORECASE)
+    assert "undefined: the time-synchronous average is constant" in text

@@ -195,6 +195,11 @@ def _analyze_one(
         if teeth is None:
             raise ParameterError("--teeth", None, "the tooth count of the gear to analyse")
         sig = read_signal(file, fs=rate)
+        if tacho is not None:
+            try:
+                sig.index(tacho)
+            except ParameterError as exc:
+                raise ParameterError("--tacho", tacho, exc.allowed) from None
         others = [i for i in range(sig.n_channels) if tacho is None or i != sig.index(tacho)]
         if channel is None and not others:
             raise ParameterError(
@@ -268,7 +273,8 @@ def _print_one(summary, result):
     typer.echo(f"sidebands of 1 x mesh ({table.attrs['relative_to']}):")
     for r in first.itertuples():
         typer.echo(
-            f"  {r.sideband:+d}  order {r.position:g}  {r.amplitude:.4g}  {r.level_db:7.2f} dB"
+            f"  {r.sideband:+d}  order {r.position:g}  {r.amplitude:.4g}  "
+            + (f"{r.level_db:7.2f} dB" if math.isfinite(r.level_db) else "undefined (no carrier)")
         )
     for p in summary["figures"]:
         typer.echo(f"wrote {p}")

@@ -295,7 +295,10 @@ def simulate(
         ("wall_time", "wall time [s]"),
     ):
         v = summary[key]
-        shown = f"{v:.4g}" if isinstance(v, (int, float)) and math.isfinite(v) else "undefined"
+        if isinstance(v, (int, float)) and math.isfinite(v):
+            shown = f"{v:.4g}"
+        else:
+            shown = "undefined: " + summary.get("undefined", {}).get(key, "not defined here")
         table.add_row(escape(label), shown)
     table.add_row(
         escape("dominant frequencies [Hz]"),

@@ -48,7 +48,7 @@ def stiffness(
     """
     from .. import examples
     from ..config import faults_from_config, load_config, pair_from_config, parse_fault
-    from ..errors import FittedRangeWarning
+    from ..errors import FittedRangeWarning, ParameterError
     from ..stiffness import mesh_stiffness
 
     prepare_folder(out)
@@ -69,8 +69,13 @@ def stiffness(
         if points_per_mesh is not None:
             kwargs["points_per_mesh"] = points_per_mesh
         faults += [parse_fault(text) for text in fault or ()]
-        healthy = mesh_stiffness(pair, **{**kwargs, "revolutions": 1})
-        ms = mesh_stiffness(pair, faults=faults, **kwargs) if faults else healthy
+        try:
+            healthy = mesh_stiffness(pair, **{**kwargs, "revolutions": 1})
+            ms = mesh_stiffness(pair, faults=faults, **kwargs) if faults else healthy
+        except ParameterError as exc:
+            if exc.name == "points_per_mesh" and points_per_mesh is not None:
+                raise ParameterError("--points-per-mesh", exc.value, exc.allowed) from None
+            raise
     notes = sorted({str(w.message) for w in caught})
 
     # the columns of MeshStiffness.to_pandas, written without importing pandas (a third of the
