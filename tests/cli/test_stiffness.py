@@ -92,7 +92,7 @@ def test_console_script_has_no_traceback(tmp_path):
     )
     assert proc.returncode == 2
     assert proc.stderr.strip() == (
-        "gearvib: error: points_per_mesh = 2 is not allowed: expected an integer in [4, 100000]"
+        "gearvib: error: --points-per-mesh = 2 is not allowed: expected an integer in [4, 100000]"
     )
 
 
