@@ -517,3 +517,12 @@ def test_flags_are_named_and_no_infinity_is_printed(tmp_path, cli):
     )
     assert code == 0 and not NAN.search(text) and not re.search(r"\binf\b", text, re.IGNORECASE)
     assert "undefined: the time-synchronous average is constant" in text
+
+
+def test_too_many_teeth_for_a_record_names_teeth(tmp_path, cli):
+    fs = 25600.0
+    t = np.arange(int(2 * fs)) / fs
+    path = tmp_path / "m.csv"
+    gv.io.write_csv(path, gv.Signal(np.sin(2 * np.pi * 690 * t), fs, ("acc",)))
+    code, _, err = cli("analyze", path, "--teeth", "100000", "--no-plot", "-o", tmp_path)
+    assert code == 2 and _one_line(err).startswith("gearvib: error: --teeth = 100000")

@@ -419,6 +419,14 @@ def track_shaft_angle(
     f = np.fft.rfftfreq(n, 1 / fs)
     band = np.abs(f - mesh_hz) <= bw / 2
     if band.sum() < 1:
+        if bandwidth_hz is None:  # the band is one shaft order: the tooth count sets it
+            raise ParameterError(
+                "teeth",
+                teeth,
+                f"a tooth count whose shaft speed ({shaft:.3g} Hz from the mesh line at "
+                f"{mesh_hz:.5g} Hz) the record resolves ({fs / n:.3g} Hz): at most "
+                f"{int(mesh_hz / (fs / n))}",
+            )
         raise ParameterError("bandwidth_hz", bw, f"a band wider than the resolution {fs / n:g} Hz")
     full = np.zeros(n, dtype=complex)
     full[: f.size][band] = 2 * spec[band]
