@@ -526,3 +526,17 @@ def test_too_many_teeth_for_a_record_names_teeth(tmp_path, cli):
     gv.io.write_csv(path, gv.Signal(np.sin(2 * np.pi * 690 * t), fs, ("acc",)))
     code, _, err = cli("analyze", path, "--teeth", "100000", "--no-plot", "-o", tmp_path)
     assert code == 2 and _one_line(err).startswith("gearvib: error: --teeth = 100000")
+
+
+def test_a_step_must_be_a_number_and_oversample_an_integral_one(pair, healthy, cli, tmp_path):
+    assert _error(lambda: gv.simulate(pair, mesh=healthy, duration=0.04, step="1e-6")).startswith(
+        "step = '1e-6'"
+    )
+    code, _, _ = cli(
+        "simulate", "--duration", "0.04s", "--oversample", "8.0", "--no-plot", "-o", tmp_path
+    )
+    assert code == 0
+    code, _, err = cli(
+        "simulate", "--duration", "0.04s", "--oversample", "8.5", "--no-plot", "-o", tmp_path
+    )
+    assert code == 2 and _one_line(err).startswith("gearvib: error: --oversample = '8.5'")

@@ -207,8 +207,11 @@ def simulate(
             kw["antialias"] = False
         ov = value("oversample")
         try:
-            kw["oversample"] = int(str(ov))
-        except ValueError:
+            number = float(str(ov))
+            if not number.is_integer():
+                raise ValueError(ov)
+            kw["oversample"] = int(number)  # "8" and "8.0" alike
+        except (ValueError, OverflowError):
             raise ParameterError(named("oversample"), ov, "one of 4, 8, 16, 32") from None
         if value("step") is not None:
             kw["step"] = parse_quantity(value("step"), "time", named("step"))

@@ -206,6 +206,8 @@ def check_run_options(
     settle_tolerance = check_range("settle_tolerance", settle_tolerance, 0.0, 1.0)
     if step is None:
         step_factor = check_step_factor(step_factor)
+    else:
+        step = check_range("step", step, 0.0, 1.0, unit="s")  # against the highest mode later
     return RunOptions(
         duration=duration,
         fs=fs,
