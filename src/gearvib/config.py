@@ -36,7 +36,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
-from .errors import ParameterError
+from .errors import ParameterError, values_with_units
 from .geometry import Gear, GearPair
 from .materials import STEEL, Material
 from .units import parse_quantity
@@ -287,6 +287,7 @@ def _gear(cfg: GearConfig, shared: PairConfig, name: str, reference: Gear) -> Ge
     )
 
 
+@values_with_units()  # quantities typed with a unit: no bare-number SI hint
 def pair_from_config(cfg: ConfigFile) -> GearPair:
     """The :class:`GearPair` a configuration describes.
 
@@ -331,6 +332,7 @@ _FAULT_STRINGS = {"gear", "shape"}
 _FAULT_FLOATS = {"start", "area_fraction", "band"}
 
 
+@values_with_units()  # quantities typed with a unit: no bare-number SI hint
 def fault_from_spec(kind: str, fields: dict[str, Any], source: str = "fault"):
     """A fault from its type name and fields, with units allowed (``depth="1.5mm"``).
 

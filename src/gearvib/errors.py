@@ -65,6 +65,9 @@ def values_with_units():
     ------
     None
     """
+    if _WITH_UNITS.get() is not None:  # already reading: the same record of values
+        yield
+        return
     token = _WITH_UNITS.set(set())
     try:
         yield

@@ -103,8 +103,7 @@ def analyze(
         from ._figures import save_analysis_figures
 
         for summary, result in summaries:
-            stem = Path(summary["figures"][0]).name.rsplit("_", 1)[0]
-            save_analysis_figures(result, out, stem=stem, unit=summary.get("_unit"))
+            save_analysis_figures(result, out, stem=summary["_stem"], unit=summary["_unit"])
     if as_json:
         payload = [{k: v for k, v in s.items() if not k.startswith("_")} for s, _ in summaries]
         typer.echo(json_text(payload[0] if len(payload) == 1 else payload))
@@ -224,6 +223,7 @@ def _analyze_one(
         envelope_variances=history_e,
     )
     figures = []
+    stem = None
     if plot:
         stem = file.name.split(".")[0] if file else "synthetic"
         figures = [out / f"{stem}_{kind}.png" for kind in _figure_kinds()]
@@ -236,6 +236,7 @@ def _analyze_one(
         "_source": source,
         "_rate": rate,
         "_unit": unit,
+        "_stem": stem,
         "units": _units(unit or ""),
     }
     table = result.sidebands

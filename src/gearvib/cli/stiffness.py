@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import math
 import warnings
 from pathlib import Path
@@ -150,9 +151,7 @@ def stiffness(
 
 def _write_columns(path: Path, columns: dict) -> None:
     """A CSV of named columns: integers as integers, floats with every digit (as pandas)."""
-    names = list(columns)
-    cells = [[str(v) for v in np.asarray(columns[n]).tolist()] for n in names]
     with open(path, "w", encoding="utf-8", newline="") as f:
-        f.write(",".join(names) + "\n")
-        for row in zip(*cells, strict=True):
-            f.write(",".join(row) + "\n")
+        writer = csv.writer(f, lineterminator="\n")
+        writer.writerow(columns)
+        writer.writerows(zip(*(np.asarray(v).tolist() for v in columns.values()), strict=True))

@@ -22,6 +22,7 @@ from ..errors import FittedRangeWarning, GearvibError, ParameterError, check_int
 from ..examples import reference_pair
 from ..geometry import GearPair
 from ..stiffness import MeshStiffness, mesh_stiffness
+from ..stiffness.faults import as_faults
 from . import recording
 from .integrate import (
     DEFAULT_STEP_FACTOR,
@@ -222,19 +223,6 @@ def check_run_options(
     )
 
 
-def _faults(faults) -> tuple:
-    """The faults as a tuple: one fault, or a sequence of them."""
-    from ..stiffness import ToothFault
-
-    if faults is None:
-        return ()
-    if isinstance(faults, ToothFault):
-        return (faults,)
-    if isinstance(faults, (str, bytes)) or not hasattr(faults, "__iter__"):
-        raise ParameterError("faults", faults, "a fault or a sequence of faults")
-    return tuple(faults)
-
-
 def _mesh_for(pair: GearPair, faults, points_per_mesh, revolutions) -> MeshStiffness:
     if revolutions is None:
         on_gear = any(getattr(f, "gear", "pinion") == "gear" for f in faults)
@@ -378,7 +366,7 @@ def simulate(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FittedRangeWarning)
         if mesh is None:
-            mesh = _mesh_for(pair, _faults(faults), points_per_mesh, revolutions)
+            mesh = _mesh_for(pair, as_faults(faults), points_per_mesh, revolutions)
         elif not isinstance(mesh, MeshStiffness):
             raise ParameterError("mesh", type(mesh).__name__, "a gearvib.MeshStiffness")
     model = build_model(pair, mesh, speed_rpm=speed_rpm, torque=torque, parameters=params)

@@ -512,7 +512,7 @@ def indicators_from_tsa(
     residual_variances: Sequence[float] = (),
     envelope_variances: Sequence[float] = (),
     baseline_variance: float | None = None,
-) -> dict[str, float]:
+) -> Indicators:
     """Every indicator of :data:`INDICATOR_NAMES` from one averaged revolution.
 
     The statistics (RMS, peak, crest factor, skewness, kurtosis) are those of the TSA, as in
@@ -672,7 +672,7 @@ def indicators(
     residual_variances: Sequence[float] = (),
     envelope_variances: Sequence[float] = (),
     baseline_variance: float | None = None,
-) -> dict[str, float]:
+) -> Indicators:
     """Gear condition indicators of a vibration signal: TSA, then :func:`indicators_from_tsa`.
 
     Parameters

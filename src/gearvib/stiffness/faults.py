@@ -53,6 +53,7 @@ from ..geometry import _gauss_legendre
 
 __all__ = [
     "ToothFault",
+    "as_faults",
     "RootCrack",
     "Pit",
     "Pitting",
@@ -814,6 +815,36 @@ class MissingTooth(ToothFault):
 
 
 #: Fault names for the CLI and TOML configs.
+def as_faults(faults) -> tuple[ToothFault, ...]:
+    """The faults as a tuple: one fault, or a sequence of them (None: none).
+
+    Parameters
+    ----------
+    faults : ToothFault, sequence of ToothFault or None
+        What the user gave as ``faults=``.
+
+    Returns
+    -------
+    tuple of ToothFault
+
+    Raises
+    ------
+    ParameterError
+        If ``faults`` is neither, or an item is not a fault.
+    """
+    if faults is None:
+        return ()
+    if isinstance(faults, ToothFault):
+        return (faults,)
+    if isinstance(faults, (str, bytes)) or not hasattr(faults, "__iter__"):
+        raise ParameterError("faults", faults, "a fault or a sequence of faults")
+    faults = tuple(faults)
+    for i, f in enumerate(faults):
+        if not isinstance(f, ToothFault):
+            raise ParameterError(f"faults[{i}]", f, "a gearvib fault (RootCrack, Pit, ...)")
+    return faults
+
+
 FAULT_TYPES: dict[str, type[ToothFault]] = {
     "crack": RootCrack,
     "pit": Pit,

@@ -35,7 +35,7 @@ import numpy as np
 from ..errors import ParameterError, check_integer
 from ..geometry import ContactState, Gear, GearPair
 from . import energy
-from .faults import FaultyTooth, ToothFault
+from .faults import FaultyTooth, ToothFault, as_faults
 
 __all__ = ["tooth_compliance", "pair_stiffness", "mesh_stiffness", "MeshStiffness", "TERMS"]
 
@@ -616,17 +616,8 @@ def mesh_stiffness(
         raise ParameterError("pair", type(pair).__name__, "a gearvib.GearPair")
     points_per_mesh = check_integer("points_per_mesh", points_per_mesh, 4, 100000)
     order = check_integer("order", order, 2, 200)
-    if isinstance(faults, ToothFault):
-        faults = (faults,)  # one fault, not in a list
-    if isinstance(faults, (str, bytes)):
-        raise ParameterError("faults", faults, "a fault or a sequence of faults (not a string)")
-    try:
-        faults = tuple(faults)
-    except TypeError:
-        raise ParameterError("faults", faults, "a fault or a sequence of faults") from None
-    for i, f in enumerate(faults):
-        if not isinstance(f, ToothFault):
-            raise ParameterError(f"faults[{i}]", f, "a gearvib fault (RootCrack, Pit, ...)")
+    faults = as_faults(faults)
+    for f in faults:
         f.check_tooth(pair)
     if revolutions is None:
         revolutions = pair.hunting_revolutions if any(f.gear == "gear" for f in faults) else 1
