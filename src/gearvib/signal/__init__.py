@@ -1,9 +1,11 @@
 """Signal analysis: time-synchronous averaging, spectra, sidebands and gear condition indicators.
 
+Speed (:mod:`gearvib.signal.speed`)
+    estimate_shaft_speed, SpeedEstimate, detect_pulses, estimate_mesh_frequency,
+    mesh_candidates, estimate_mesh_order, track_shaft_angle, AMBIGUITY_SCORE
 Time-synchronous averaging (:mod:`gearvib.signal.tsa`)
-    time_synchronous_average, TSAResult, angular_resample, detect_pulses, estimate_shaft_speed,
-    estimate_mesh_frequency, estimate_mesh_order, track_shaft_angle, SpeedEstimate,
-    regular_signal, residual_signal, difference_signal, order_amplitudes
+    time_synchronous_average, TSAResult, angular_resample, regular_signal, residual_signal,
+    difference_signal, order_amplitudes
 Spectra (:mod:`gearvib.signal.spectrum`)
     amplitude_spectrum, welch_psd, order_spectrum, band_envelope, envelope_spectrum,
     sideband_table, tsa_sideband_table
@@ -21,7 +23,9 @@ from .indicators import *  # noqa: F403
 from .indicators import __all__ as _indicators_all
 from .spectrum import *  # noqa: F403
 from .spectrum import __all__ as _spectrum_all
+from .speed import *  # noqa: F403
+from .speed import __all__ as _speed_all
 from .tsa import *  # noqa: F403
 from .tsa import __all__ as _tsa_all
 
-__all__: list[str] = [*_tsa_all, *_spectrum_all, *_indicators_all, *_analysis_all]
+__all__: list[str] = [*_speed_all, *_tsa_all, *_spectrum_all, *_indicators_all, *_analysis_all]
