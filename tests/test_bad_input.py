@@ -513,8 +513,9 @@ def test_flags_are_named_and_no_infinity_is_printed(tmp_path, cli):
     )
     assert code == 2 and _one_line(err).startswith("gearvib: error: --tacho = 'nope'")
     code, text, _ = cli(
-        "analyze", path, "--teeth", "23", "--shaft-hz", "30", "--no-plot", "-o", tmp_path
-    )
+        "analyze", path, "--teeth", "23", "--shaft-hz", "30", "--fixed-speed", "--no-plot",
+        "-o", tmp_path,
+    )  # fmt: skip
     assert code == 0 and not NAN.search(text) and not re.search(r"\binf\b", text, re.IGNORECASE)
     assert "undefined: the time-synchronous average is constant" in text
 

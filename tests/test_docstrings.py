@@ -90,6 +90,7 @@ DIMENSIONLESS = {
     "overlap",
     "hysteresis",
     "revolutions",
+    "order",
     "check_range.scale",
     # material and geometry ratios, coefficients
     "friction",

@@ -59,7 +59,10 @@ def test_indicators_of_simulated_accelerations_do_not_depend_on_fs(pair):
     for fs in (51_200.0, 51_300.0):
         si_h, si_c = ind["healthy", fs]["sideband_index"], ind["cracked", fs]["sideband_index"]
         assert si_h < 0.1 * si_c, fs
-        assert ind["cracked", fs]["FM4"] > 3 * ind["healthy", fs]["FM4"], fs
+        # the healthy pair's difference signal is interpolation error: FM4 of it is not given
+        healthy = ind["healthy", fs]
+        assert np.isnan(healthy["FM4"]) and "numerical floor" in healthy.undefined["FM4"], fs
+        assert np.isfinite(ind["cracked", fs]["FM4"]), fs
     fm4 = [ind["cracked", fs]["FM4"] for fs in (51_200.0, 51_300.0)]
     assert fm4[0] == pytest.approx(fm4[1], rel=0.05)
 

@@ -100,25 +100,32 @@ def test_one_line_errors(cli, rig_file, args, message):
     assert err.count("\n") == 1 and message in err
 
 
-def test_missing_sampling_rate(cli, tmp_path):
+def test_missing_sampling_rate_runs_in_cycles_per_sample(cli, tmp_path):
+    """Without a rate anywhere the analysis runs at fs = 1 and says so; --fs sets it."""
+    fs = 10_000.0
+    x = gv.signal.synthetic_gear_signal(fs=fs, duration=2.0, teeth=23, shaft_hz=20.0, noise=0.1)
     p = tmp_path / "norate.csv"
-    np.savetxt(p, np.random.default_rng(0).normal(size=(4096, 2)), delimiter=",")
-    code, _, err = cli("analyze", str(p), "--teeth", "23")
-    assert code == 2 and "no sampling rate" in err and err.count("\n") == 1
+    np.savetxt(p, np.column_stack([x, x]), delimiter=",")
+    code, out, err = cli("analyze", str(p), "--teeth", "23", "--json", "--no-plot")
+    assert code == 0, err
+    s = json.loads(out)
+    assert s["fs"] is None and "cycles per sample" in s["undefined"]["fs"]
+    assert s["units"]["shaft_hz"] == "cycles/sample"
+    assert s["shaft_hz"] == pytest.approx(20.0 / fs, rel=1e-3)
     code, out, err = cli(
-        "analyze",
-        str(p),
-        "--teeth",
-        "5",
-        "--fs",
-        "10khz",
-        "--shaft-hz",
-        "100",
-        "--json",
+        "analyze", str(p), "--teeth", "23", "--fs", "10khz", "--shaft-hz", "20", "--json",
         "--no-plot",
-    )
+    )  # fmt: skip
     assert code == 0, err
     assert json.loads(out)["fs"] == 10000.0
+    code, out, err = cli("analyze", str(p), "--teeth", "23", "-o", str(tmp_path / "o"))
+    assert code == 0, err
+    assert "fs unknown (cycles per sample)" in out
+    assert (tmp_path / "o" / "norate_spectrum.png").is_file()
+    # noise has no mesh line: a clear error, not a guess
+    np.savetxt(p, np.random.default_rng(0).normal(size=(4096, 2)), delimiter=",")
+    code, _, err = cli("analyze", str(p), "--teeth", "23", "--no-plot")
+    assert code == 2 and "spectral line" in err and err.count("\n") == 1
 
 
 @pytest.mark.parametrize(
@@ -144,8 +151,9 @@ def test_json_of_a_silent_channel_is_valid(cli, tmp_path):
     p = tmp_path / "zero.csv"
     gv.io.write_csv(p, gv.Signal(np.zeros((20000, 1)), 10000.0, ("a",)))
     code, out, err = cli(
-        "analyze", str(p), "--teeth", "23", "--shaft-hz", "10", "--json", "--no-plot"
-    )
+        "analyze", str(p), "--teeth", "23", "--shaft-hz", "10", "--fixed-speed", "--json",
+        "--no-plot",
+    )  # fmt: skip
     assert code == 0, err
     s = json.loads(out)
     assert s["indicators"]["kurtosis"] is None and s["indicators"]["rms"] == 0.0
@@ -161,10 +169,12 @@ def test_several_files_are_one_run_for_na4(cli, tmp_path):
         path = tmp_path / f"r{i}.csv"
         gv.io.write_csv(path, gv.Signal(x[:, None], fs, ("acc",)))
         paths.append(str(path))
-        residuals.append(gv.analyze_signal(x, fs, teeth=23, shaft_hz=30.0).residual)
+        result = gv.analyze_signal(x, fs, teeth=23, shaft_hz=30.0, track_speed=False)
+        residuals.append(result.residual)
     code, out, err = cli(
-        "analyze", *paths, "--teeth", "23", "--shaft-hz", "30", "--json", "--no-plot"
-    )
+        "analyze", *paths, "--teeth", "23", "--shaft-hz", "30", "--fixed-speed",
+        "--files-are", "run", "--json", "--no-plot",
+    )  # fmt: skip
     assert code == 0, err
     records = json.loads(out)
     assert [r["run_position"] for r in records] == [0, 1, 2]
@@ -184,7 +194,7 @@ def test_channel_options_that_cannot_apply_are_refused(cli, tmp_path):
 
 
 def test_analyze_reads_what_simulate_wrote(cli, tmp_path):
-    code, _, err = cli("simulate", "--duration", "0.2s", "--no-plot", "-o", str(tmp_path))
+    code, _, err = cli("simulate", "--duration", "0.3s", "--no-plot", "-o", str(tmp_path))
     assert code == 0, err
     code, out, err = cli(
         "analyze", str(tmp_path / "response.nc"), "--teeth", "23", "--shaft-hz", "30",

@@ -21,13 +21,14 @@ def save_figure(fig: Any, path: Path, *, dpi: int) -> Path:
 
 
 def save_analysis_figures(
-    result: Any, out: Path, *, stem: str, unit: str | None = None, dpi: int = 110
+    result: Any, out: Path, *, stem: str, unit: str | None = None, dpi: int = 110, **style: Any
 ) -> list[Path]:
     """Write one PNG of each of :data:`gearvib.plotting.ANALYSIS_FIGURES` of ``result`` to
-    ``out`` as ``<stem>_<kind>.png`` (raw, tsa, residual, spectrum); return their paths."""
+    ``out`` as ``<stem>_<kind>.png`` (raw, tsa, residual, spectrum); return their paths.
+    ``style``: ``fmax``, ``frequency_unit``, ``mate_teeth`` of :func:`plot_analysis`."""
     from ..plotting.signal import ANALYSIS_FIGURES
 
     return [
-        save_figure(result.plot(kind, unit=unit), out / f"{stem}_{kind}.png", dpi=dpi)
+        save_figure(result.plot(kind, unit=unit, **style), out / f"{stem}_{kind}.png", dpi=dpi)
         for kind in ANALYSIS_FIGURES
     ]

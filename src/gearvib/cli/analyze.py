@@ -1,15 +1,33 @@
-"""``gearvib analyze``: condition indicators, sidebands and figures of a measured signal."""
+"""``gearvib analyze``: condition indicators, sidebands and figures of measured signals.
+
+A FILE is one record (all its channels sampled together). Several FILEs are separate records
+by default; ``--files-are channels`` makes them the channels of one record (a DAQ that writes
+one file per channel), as does a quoted glob (``'run1/*.mat'``); ``--files-are run`` makes
+them records of one run in time order (NA4 and NB4 of each use the records before it).
+
+The speed: from ``--tacho``; else tracked from the mesh phase, around ``--shaft-hz`` when it
+is given (``--fixed-speed`` averages at it instead, and says what that lost), on one
+reference channel (``--speed-channel``, default the channel whose mesh stands out most) whose
+speed serves every channel of the record.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import glob
 import math
+import warnings
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
 from ._output import json_text, prepare_folder, status
+
+#: How several FILEs relate.
+FILES_ARE = ("records", "channels", "run")
+#: Indicators of the table printed for several channels (all are in the JSON and the CSV).
+_TABLE = ("rms", "kurtosis", "FM0", "FM4", "NA4", "NB4", "energy_ratio", "sideband_index")
 
 
 def register(app: typer.Typer) -> None:
@@ -20,15 +38,33 @@ def analyze(
     files: Annotated[
         list[Path] | None,
         typer.Argument(
-            help="CSV(.gz), MAT, WAV, TDMS or UFF file(s); several: one run in time order (NA4 "
-            "and NB4 use the earlier records); none: a synthetic signal."
+            help="CSV(.gz), MAT, WAV, TDMS, UFF or NetCDF file(s), or a quoted glob (one "
+            "record, a channel per file); none: a synthetic signal."
         ),
     ] = None,
     teeth: Annotated[
         int | None, typer.Option("--teeth", "-z", help="Teeth of the gear on the averaged shaft.")
     ] = None,
+    mate_teeth: Annotated[
+        int | None,
+        typer.Option("--mate-teeth", help="Teeth of the mating gear (its sidebands are marked)."),
+    ] = None,
     shaft_hz: Annotated[
-        str | None, typer.Option("--shaft-hz", help="Nominal shaft speed (30, 30hz, 1800rpm).")
+        str | None,
+        typer.Option(
+            "--shaft-hz",
+            help="Nominal shaft speed (30, 30hz, 1800rpm): the speed is tracked around it.",
+        ),
+    ] = None,
+    fixed_speed: Annotated[
+        bool,
+        typer.Option(
+            "--fixed-speed", help="Average at --shaft-hz as an exact speed (no tracking)."
+        ),
+    ] = False,
+    mesh_hz: Annotated[
+        str | None,
+        typer.Option("--mesh-hz", help="Approximate mesh frequency, a hint (within 10 %)."),
     ] = None,
     tacho: Annotated[
         str | None, typer.Option("--tacho", help="Channel holding the tachometer signal.")
@@ -36,80 +72,127 @@ def analyze(
     pulses_per_rev: Annotated[int, typer.Option(help="Tachometer pulses per revolution.")] = 1,
     fs: Annotated[
         str | None,
-        typer.Option("--fs", help="Sampling rate, if the file has none (51200, 51.2khz)."),
+        typer.Option(
+            "--fs",
+            help="Sampling rate, if the file has none (51200, 51.2khz); must agree with the "
+            "file's otherwise. Without any: frequencies in cycles per sample.",
+        ),
     ] = None,
     channel: Annotated[
-        str | None, typer.Option("--channel", help="Channel to analyse (default: the first).")
+        str | None,
+        typer.Option(
+            "--channel",
+            help="Channel(s) to analyse: a name, a comma list, or 'all' (default: the first).",
+        ),
     ] = None,
+    speed_channel: Annotated[
+        str | None,
+        typer.Option(
+            "--speed-channel",
+            help="Reference channel the speed is tracked on (default: the analysed channel "
+            "whose mesh line stands out most).",
+        ),
+    ] = None,
+    files_are: Annotated[
+        str,
+        typer.Option(
+            "--files-are",
+            help="Several FILEs are: 'records' (each on its own), 'channels' (of one record), "
+            "or 'run' (records in time order; NA4 and NB4 use the earlier ones).",
+        ),
+    ] = "records",
     points_per_rev: Annotated[int | None, typer.Option(help="Samples per revolution.")] = None,
+    fmax: Annotated[
+        str | None,
+        typer.Option(
+            "--fmax", help="Upper frequency of the spectrum figure (default: from the data)."
+        ),
+    ] = None,
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder for the figures.")] = Path(
         "gearvib-out"
     ),
-    as_json: Annotated[bool, typer.Option("--json", help="Print the indicators as JSON.")] = False,
-    plot: Annotated[bool, typer.Option(help="Write the PNG figures.")] = True,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
+    plot: Annotated[
+        bool, typer.Option(help="Write the PNG figures and the table indicators.csv.")
+    ] = True,
 ) -> None:
     """Time-synchronous average, spectra, sidebands and gear condition indicators of FILE(S).
 
-    Several files are one run in time order: NA4 and NB4 of each record use the variances of
-    the records before it (Zakrajsek 1993), and --json prints a list.
-
-    The speed comes from --tacho, else --shaft-hz, else it is tracked from the mesh frequency
-    (which needs --teeth). Without FILE, analyses a built-in synthetic 23-tooth signal at 30 Hz.
+    The speed comes from --tacho, else it is tracked from the mesh frequency (which needs
+    --teeth), around --shaft-hz when given; the output says how the tracked speed compares
+    with the nominal one and warns when they disagree. Without FILE, analyses a built-in
+    synthetic 23-tooth signal at 30 Hz.
     """
     from ..errors import ParameterError
     from ..units import parse_quantity
 
     rate0 = None if fs is None else parse_quantity(fs, "frequency", "fs")
-    speed = None
-    if shaft_hz is not None:
-        sh = shaft_hz.strip().lower()
-        # rpm and Hz are both speeds; parse_quantity("speed") returns rad/s
-        speed = (
-            parse_quantity(sh, "speed", "shaft_hz") / (2 * math.pi)
-            if sh[-1:].isalpha()
-            else parse_quantity(sh, "frequency", "shaft_hz")
-        )
+    nominal = None if shaft_hz is None else _speed(shaft_hz)
+    hint = None if mesh_hz is None else parse_quantity(mesh_hz, "frequency", "--mesh-hz")
+    top = None if fmax is None else parse_quantity(fmax, "frequency", "--fmax")
     if tacho is not None and shaft_hz is not None:
         raise ParameterError("--tacho/--shaft-hz", "both", "one speed source")
+    if fixed_speed and nominal is None:
+        raise ParameterError("--fixed-speed", True, "a speed to fix: give --shaft-hz")
+    if files_are not in FILES_ARE:
+        raise ParameterError("--files-are", files_are, "one of " + ", ".join(FILES_ARE))
+    if tacho is not None and speed_channel is not None:
+        raise ParameterError("--speed-channel", speed_channel, "no reference with --tacho")
     if plot:
         prepare_folder(out)  # before the analysis
-    paths = list(files or [])
-    history_r: list[float] = []
-    history_e: list[float] = []
-    summaries = []
-    for i, file in enumerate(paths or [None]):
-        what = "the synthetic signal" if file is None else f"{file.name}"
-        count = f" ({i + 1} of {len(paths)})" if len(paths) > 1 else ""
-        with status(f"analysing {what}{count}"), _as_flags():
-            summary, result = _analyze_one(
-                file,
-                teeth,
-                speed,
-                tacho,
-                pulses_per_rev,
-                rate0,
-                channel,
-                points_per_rev,
-                out,
-                plot,
-                history_r,
-                history_e,
+    options = {
+        "teeth": teeth,
+        "nominal": nominal,
+        "fixed": fixed_speed,
+        "hint": hint,
+        "tacho": tacho,
+        "pulses_per_rev": pulses_per_rev,
+        "points_per_rev": points_per_rev,
+    }
+    records = _records(list(files or []), files_are, rate0, options, channel)
+    history: dict[str, tuple[list[float], list[float]]] = {}
+    results: list[tuple[dict, Any]] = []
+    notes: list[str] = []
+    for i, record in enumerate(records):
+        count = f" ({i + 1} of {len(records)})" if len(records) > 1 else ""
+        with status(f"analysing {record['label']}{count}"), _as_flags():
+            done, said = _analyze_record(
+                record, options, channel, speed_channel, history, files_are == "run"
             )
-        vr, ve = result.run_variances()
-        history_r.append(vr)
-        history_e.append(ve)
-        summaries.append((summary, result))
-    if plot:  # every file read and analysed before the first figure is written
+        results.extend(done)
+        notes.extend(n for n in said if n not in notes)
+    style = {"fmax": top, "mate_teeth": mate_teeth}
+    if plot:  # every record read and analysed before the first figure is written
         from ._figures import save_analysis_figures
 
-        for summary, result in summaries:
-            save_analysis_figures(result, out, stem=summary["_stem"], unit=summary["_unit"])
+        for summary, result in results:
+            unit = "Hz" if summary["fs"] is not None else "cycles/sample"
+            paths = save_analysis_figures(
+                result, out, stem=summary["_stem"], unit=summary["_unit"],
+                frequency_unit=unit, **style,
+            )  # fmt: skip
+            summary["figures"] = [str(p) for p in paths]
+        summary_table = _write_table(out, [s for s, _ in results])
+    for note in notes:
+        typer.echo(f"gearvib: warning: {note}", err=True)
     if as_json:
-        payload = [{k: v for k, v in s.items() if not k.startswith("_")} for s, _ in summaries]
+        payload = [{k: v for k, v in s.items() if not k.startswith("_")} for s, _ in results]
         typer.echo(json_text(payload[0] if len(payload) == 1 else payload))
         return
-    for summary, result in summaries:
-        _print_one(summary, result)
+    _print(results, mate_teeth)
+    if plot:
+        typer.echo(f"wrote {summary_table}")
+
+
+def _speed(text: str) -> float:
+    """A speed in Hz from ``30``, ``30hz`` or ``1800rpm``."""
+    from ..units import parse_quantity
+
+    sh = text.strip().lower()
+    # rpm and Hz are both speeds; parse_quantity("speed") returns rad/s
+    if sh[-1:].isalpha():
+        return parse_quantity(sh, "speed", "shaft_hz") / (2 * math.pi)
+    return parse_quantity(sh, "frequency", "shaft_hz")
 
 
 #: The API's parameter names -> the flags that set them, for errors in the user's terms.
@@ -121,6 +204,9 @@ _FLAGS = {
     "fs": "--fs",
     "channel": "--channel",
     "points_per_rev": "--points-per-rev",
+    "mesh_hz": "--mesh-hz",
+    "fmax": "--fmax",
+    "mate_teeth": "--mate-teeth",
 }
 
 
@@ -137,108 +223,231 @@ def _as_flags():
         raise
 
 
-#: Indicators in the signal's own unit; the others are ratios (dimensionless).
-_IN_SIGNAL_UNITS = ("rms", "peak", "peak_to_peak")
+def _expand(path: Path) -> list[Path] | None:
+    """The files a quoted glob names (sorted), or None when ``path`` is not a glob."""
+    text = str(path)
+    if path.exists() or not any(c in text for c in "*?["):
+        return None
+    found = sorted(Path(p) for p in glob.glob(text))
+    if not found:
+        raise FileNotFoundError(f"{text}: no file matches")
+    return found
 
 
-def _units(unit: str) -> dict:
+def _label(paths: list[Path]) -> str:
+    stems = [p.name.split(".")[0] for p in paths]
+    if len(stems) == 1:
+        return stems[0]
+    prefix = stems[0]
+    for s in stems[1:]:
+        while not s.startswith(prefix):
+            prefix = prefix[:-1]
+    return (prefix.rstrip("_-. ") or "record") + f"_{len(stems)}files"
+
+
+def _records(files, files_are, rate, options, channel) -> list[dict]:
+    """The records to analyse: each a label, its Signal (or None for the synthetic one) and
+    whether its sampling rate is known."""
+    from ..errors import ParameterError
+    from ..io import join_channels, read_signal
+
+    if not files:
+        if options["tacho"] is not None:
+            raise ParameterError("--tacho", options["tacho"], "a channel of FILE (no FILE given)")
+        if channel is not None:
+            raise ParameterError("--channel", channel, "a channel of FILE (no FILE given)")
+        return [{"label": "synthetic", "signal": None, "known": True, "paths": []}]
+    if options["teeth"] is None:
+        raise ParameterError("--teeth", None, "the tooth count of the gear to analyse")
+    groups: list[list[Path]] = []
+    for f in files:
+        found = _expand(f)
+        groups.append([f] if found is None else found)
+    if files_are == "channels":
+        groups = [[p for g in groups for p in g]]
+    records = []
+    for paths in groups:
+        with status(
+            f"reading {paths[0].name}" + (f" (+{len(paths) - 1})" if len(paths) > 1 else "")
+        ):
+            parts = [read_signal(p, fs=rate, fs_default=1.0) for p in paths]
+        known = {p.metadata.get("fs_source") != "default" for p in parts}
+        if len(known) > 1:
+            raise ParameterError(
+                "--fs", None, "a rate for every file of the record (some files give none)"
+            )
+        sig = parts[0] if len(parts) == 1 else join_channels(parts)
+        records.append(
+            {"label": _label(paths), "signal": sig, "known": known.pop(), "paths": paths}
+        )
+    return records
+
+
+def _channels(sig, channel, tacho) -> list[int]:
+    """Columns to analyse: ``channel`` (a name, a comma list or 'all'), default the first
+    that is not the tacho."""
+    from ..errors import ParameterError
+
+    def index(key: str, flag: str) -> int:
+        try:
+            return sig.index(key)
+        except ParameterError as exc:
+            raise ParameterError(flag, key, exc.allowed) from None
+
+    skip = index(tacho, "--tacho") if tacho is not None else None
+    others = [i for i in range(sig.n_channels) if i != skip]
+    if channel is None or channel.strip().lower() == "all":
+        if not others:
+            raise ParameterError(
+                "--tacho", tacho, "a channel other than the only one of the record (no signal left)"
+            )
+        return others if channel is not None else others[:1]
+    if channel in sig.channels:
+        return [sig.channels.index(channel)]
+    keys = [k.strip() for k in channel.split(",") if k.strip()]
+    picked = [index(k, "--channel") for k in keys]
+    if len(set(picked)) != len(picked):
+        raise ParameterError("--channel", channel, "distinct channels")
+    return picked
+
+
+def _reference(sig, columns, options) -> int:
+    """The column whose mesh stands out most (the best-scored mesh candidate)."""
+    from ..errors import GearvibError
+    from ..signal.speed import mesh_candidates
+
+    if len(columns) == 1:
+        return columns[0]
+    hint = options["hint"]
+    if hint is None and options["nominal"] is not None:
+        hint = options["teeth"] * options["nominal"]
+    best, best_score = columns[0], -math.inf
+    for c in columns:
+        try:
+            table = mesh_candidates(sig.data[:, c], sig.fs, teeth=options["teeth"], hint_hz=hint)
+        except GearvibError:
+            continue
+        if not table.empty and table.score.iloc[0] > best_score:
+            best, best_score = c, float(table.score.iloc[0])
+    return best
+
+
+def _analyze_record(record, options, channel, speed_channel, history, run):
+    """Analyse the chosen channels of one record; return (summary, result) pairs and the
+    speed warnings."""
+    import dataclasses
+
+    from ..errors import GearvibError, ParameterError
+    from ..signal.analysis import SpeedWarning, analyze_signal, synthetic_gear_signal
+    from ..signal.speed import estimate_shaft_speed
+
+    sig = record["signal"]
+    teeth = options["teeth"]
+    nominal = options["nominal"]
+    if sig is None:  # the built-in synthetic signal
+        teeth = 23 if teeth is None else teeth
+        rate = 51200.0
+        x = synthetic_gear_signal(fs=rate, duration=2.0, teeth=teeth, shaft_hz=30.0)
+        from ..io import Signal
+
+        sig = Signal(x, rate, ("synthetic",), metadata={"fs_origin": "synthetic"})
+        nominal = 30.0 if nominal is None else nominal
+        columns = [0]
+        source = "synthetic (23 teeth, 30 Hz, fault 0.3)"
+    else:
+        columns = _channels(sig, channel, options["tacho"])
+        source = ", ".join(str(p) for p in record["paths"])
+    tach = None if options["tacho"] is None else sig.channel(options["tacho"])
+    est = None
+    if tach is None:
+        if speed_channel is not None:
+            try:
+                ref = sig.index(speed_channel)
+            except ParameterError as exc:
+                raise ParameterError("--speed-channel", speed_channel, exc.allowed) from None
+        else:
+            ref = _reference(sig, columns, options)
+        try:
+            est = estimate_shaft_speed(
+                sig.data[:, ref], sig.fs, teeth=teeth, shaft_hz=nominal, mesh_hz=options["hint"]
+            )
+            est = dataclasses.replace(est, reference=sig.channels[ref])
+        except GearvibError:
+            if not options["fixed"]:
+                raise
+    done, notes = [], []
+    several = len(columns) > 1
+    for c in columns:
+        name = sig.channels[c]
+        past_r, past_e = history.setdefault(name, ([], [])) if run else ([], [])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SpeedWarning)
+            result = analyze_signal(
+                sig.data[:, c],
+                sig.fs,
+                teeth=teeth,
+                shaft_hz=nominal,
+                tacho=tach,
+                pulses_per_rev=options["pulses_per_rev"],
+                points_per_rev=options["points_per_rev"],
+                residual_variances=past_r,
+                envelope_variances=past_e,
+                track_speed=False if options["fixed"] else None,
+                speed=est,
+                mesh_hz=options["hint"],
+            )
+        notes.extend(n for n in result.warnings if n not in notes)
+        position = len(past_r)
+        if run:
+            vr, ve = result.run_variances()
+            past_r.append(vr)
+            past_e.append(ve)
+        unit = sig.units[c] or None
+        stem = record["label"] + (f"_{_safe(name)}" if several else "")
+        done.append((_summary(record, source, name, unit, stem, position, result), result))
+    return done, [f"{record['label']}: {n}" for n in notes]
+
+
+def _safe(name: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
+
+
+def _units(unit: str, frequency: str) -> dict:
     """The unit of each number of the summary ("" when dimensionless or unknown)."""
     from ..signal.indicators import INDICATOR_NAMES
 
-    out = {"fs": "Hz", "shaft_hz": "Hz", "mesh_hz": "Hz"}
+    out = {"fs": "Hz", "shaft_hz": frequency, "mesh_hz": frequency}
     for name in INDICATOR_NAMES:
-        out[f"indicators.{name}"] = unit if name in _IN_SIGNAL_UNITS else ""
-    out["sidebands.frequency_hz"] = "Hz"
+        out[f"indicators.{name}"] = unit if name in ("rms", "peak", "peak_to_peak") else ""
+    for key in ("shaft_hz", "nominal_hz", "tracked_hz", "revolution_hz_min", "revolution_hz_max"):
+        out[f"speed.{key}"] = frequency
+    out["sidebands.frequency_hz"] = frequency
     out["sidebands.amplitude"] = unit
     out["sidebands.level_db"] = "dB"
     return out
 
 
-def _figure_kinds() -> tuple[str, ...]:
-    from ..plotting.signal import ANALYSIS_FIGURES
-
-    return tuple(ANALYSIS_FIGURES)
-
-
-def _analyze_one(
-    file,
-    teeth,
-    speed,
-    tacho,
-    pulses_per_rev,
-    rate,
-    channel,
-    points_per_rev,
-    out,
-    plot,
-    history_r,
-    history_e,
-):
-    from ..errors import ParameterError
-    from ..io import read_signal
-    from ..signal.analysis import analyze_signal, synthetic_gear_signal
-
-    if file is None:
-        teeth = 23 if teeth is None else teeth
-        rate = 51200.0 if rate is None else rate
-        if speed is None and tacho is None:
-            speed = 30.0
-        x = synthetic_gear_signal(fs=rate, duration=2.0, teeth=teeth, shaft_hz=30.0)
-        name, tach_data, source = "synthetic", None, "synthetic (23 teeth, 30 Hz, fault 0.3)"
-        unit = None
-        if tacho is not None:
-            raise ParameterError("--tacho", tacho, "a channel of FILE (no FILE given)")
-        if channel is not None:
-            raise ParameterError("--channel", channel, "a channel of FILE (no FILE given)")
-    else:
-        if teeth is None:
-            raise ParameterError("--teeth", None, "the tooth count of the gear to analyse")
-        sig = read_signal(file, fs=rate)
-        if tacho is not None:
-            try:
-                sig.index(tacho)
-            except ParameterError as exc:
-                raise ParameterError("--tacho", tacho, exc.allowed) from None
-        others = [i for i in range(sig.n_channels) if tacho is None or i != sig.index(tacho)]
-        if channel is None and not others:
-            raise ParameterError(
-                "--tacho",
-                tacho,
-                f"a channel other than the only one of {file.name} (no signal left)",
-            )
-        ch = sig.index(channel) if channel is not None else others[0]
-        x = sig.data[:, ch]
-        tach_data = None if tacho is None else sig.channel(tacho)
-        rate, name, unit = sig.fs, sig.channels[ch], sig.units[ch] or None
-        source = f"{file} [{name}]"
-    result = analyze_signal(
-        x,
-        rate,
-        teeth=teeth,
-        shaft_hz=speed,
-        tacho=tach_data,
-        pulses_per_rev=pulses_per_rev,
-        points_per_rev=points_per_rev,
-        residual_variances=history_r,
-        envelope_variances=history_e,
-    )
-    figures = []
-    stem = None
-    if plot:
-        stem = file.name.split(".")[0] if file else "synthetic"
-        figures = [out / f"{stem}_{kind}.png" for kind in _figure_kinds()]
+def _summary(record, source, name, unit, stem, position, result) -> dict:
+    known = record["known"]
+    frequency = "Hz" if known else "cycles/sample"
     summary = {
-        "file": str(file) if file else None,
+        "file": source or None,
+        "record": record["label"],
         "channel": name,
-        "run_position": len(history_r),
+        "run_position": position,
         **result.summary(),
-        "figures": [str(p) for p in figures],
-        "_source": source,
-        "_rate": rate,
+        "figures": [],
+        "_source": f"{source} [{name}]" if source else "synthetic (23 teeth, 30 Hz, fault 0.3)",
         "_unit": unit,
         "_stem": stem,
-        "units": _units(unit or ""),
+        "_known": known,
+        "units": _units(unit or "", frequency),
     }
+    if not known:
+        summary["fs"] = None
+        summary["undefined"]["fs"] = (
+            "no sampling rate in the file (give --fs): frequencies are in cycles per sample"
+        )
     table = result.sidebands
     summary["sidebands"] = {
         "relative_to": table.attrs["relative_to"],
@@ -254,17 +463,94 @@ def _analyze_one(
             for r in table.itertuples()
         ],
     }
-    return summary, result
+    return summary
 
 
-def _print_one(summary, result):
-    source, rate = summary.pop("_source"), summary.pop("_rate")
+def _write_table(out: Path, summaries: list[dict]) -> Path:
+    """``indicators.csv``: a row per analysed channel, every indicator and the speed."""
+    import csv
+
+    from ..signal.indicators import INDICATOR_NAMES
+    from ._output import write
+
+    speed_keys = ("source", "shaft_hz", "nominal_hz", "tracked_hz", "deviation", "spread",
+                  "fixed_speed_retention", "reference")  # fmt: skip
+    header = ["record", "channel", "fs", "teeth", "n_revolutions",
+              *(f"speed_{k}" for k in speed_keys), "mesh_coherence_1",
+              *INDICATOR_NAMES]  # fmt: skip
+
+    def cell(v):
+        if v is None or (isinstance(v, float) and not math.isfinite(v)):
+            return ""
+        return f"{v:.9g}" if isinstance(v, float) else v
+
+    def writer(path: Path) -> None:
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(header)
+            for s in summaries:
+                sp = s["speed"]
+                coherence = sp.get("mesh_coherence") or [None]
+                w.writerow(
+                    [cell(s["record"]), cell(s["channel"]), cell(s["fs"]), cell(s["teeth"]),
+                     cell(s["n_revolutions"]), *(cell(sp.get(k)) for k in speed_keys),
+                     cell(coherence[0]),
+                     *(cell(s["indicators"][k]) for k in INDICATOR_NAMES)]
+                )  # fmt: skip
+
+    return write(out / "indicators.csv", writer)
+
+
+def _speed_line(summary: dict, result) -> str:
+    sp = result.speed
+    unit = "Hz" if summary["_known"] else "cycles/sample"
+    parts = [f"shaft {result.shaft_hz:.6g} {unit} ({sp['source']}"]
+    if sp.get("reference"):
+        parts[0] += f" on {sp['reference']}, mesh harmonic {sp['harmonic_tracked']}"
+    parts[0] += ")"
+    if sp.get("nominal_hz") is not None:
+        dev = sp.get("deviation")
+        shown = f", {dev:+.3%} from it" if dev is not None else ""
+        parts.append(f"nominal {sp['nominal_hz']:.6g} {unit}{shown}")
+    if sp.get("revolution_hz_min") is not None:
+        parts.append(
+            f"revolutions {sp['revolution_hz_min']:.6g} .. {sp['revolution_hz_max']:.6g} "
+            f"{unit} (spread {sp['spread']:.2%})"
+        )
+    kept = sp.get("fixed_speed_retention")
+    if kept is not None and math.isfinite(kept):
+        parts.append(f"a fixed-speed average would keep {kept:.0%} of the mesh")
+    return "speed: " + "; ".join(parts)
+
+
+def _print(results, mate_teeth) -> None:
+    by_record: dict[str, list] = {}
+    for summary, result in results:
+        by_record.setdefault(summary["record"], []).append((summary, result))
+    for pairs in by_record.values():
+        if len(pairs) == 1:
+            _print_one(*pairs[0], mate_teeth)
+        else:
+            _print_table(pairs)
+
+
+def _rate(summary: dict, result) -> str:
+    return f"fs {result.fs:g} Hz" if summary["_known"] else "fs unknown (cycles per sample)"
+
+
+def _print_one(summary, result, mate_teeth):
     table = result.sidebands
+    unit = "Hz" if summary["_known"] else "cycles/sample"
     typer.echo(
-        f"{source}: fs {rate:g} Hz, shaft {result.shaft_hz:.5g} Hz ({result.tsa.source}),"
-        f" mesh {result.mesh_hz:.5g} Hz, {result.tsa.n_revolutions} revolutions"
+        f"{summary['_source']}: {_rate(summary, result)}, mesh {result.mesh_hz:.6g} {unit}, "
+        f"{result.tsa.n_revolutions} revolutions"
         + (f", record {summary['run_position'] + 1} of the run" if summary["run_position"] else "")
     )
+    typer.echo(_speed_line(summary, result))
+    if mate_teeth:
+        typer.echo(
+            f"mating gear: {mate_teeth} teeth, shaft {result.mesh_hz / mate_teeth:.6g} {unit}"
+        )
     width = max(len(k) for k in result.indicators)
     for k, v in result.indicators.items():
         why = getattr(result.indicators, "undefined", {}).get(k, "not defined for this input")
@@ -279,3 +565,31 @@ def _print_one(summary, result):
         )
     for p in summary["figures"]:
         typer.echo(f"wrote {p}")
+
+
+def _print_table(pairs) -> None:
+    summary, result = pairs[0]
+    typer.echo(
+        f"{summary['record']}: {_rate(summary, result)}, {len(pairs)} channels, "
+        f"mesh {result.mesh_hz:.6g}, {result.tsa.n_revolutions} revolutions"
+        + (f", record {summary['run_position'] + 1} of the run" if summary["run_position"] else "")
+    )
+    typer.echo(_speed_line(summary, result))
+    width = max(len("channel"), *(len(s["channel"]) for s, _ in pairs))
+    head = f"  {'channel':<{width}}  {'coher.':>6}" + "".join(f"  {k[:10]:>10}" for k in _TABLE)
+    typer.echo(head)
+    reasons: dict[str, str] = {}
+    for s, r in pairs:
+        coherence = (r.speed.get("mesh_coherence") or [math.nan])[0]
+        cells = []
+        for k in _TABLE:
+            v = r.indicators[k]
+            if math.isfinite(v):
+                cells.append(f"  {v:>10.4g}")
+            else:
+                why = r.indicators.undefined.get(k, "not defined for this input")
+                reasons.setdefault(f"{k}: {why}", "")
+                cells.append(f"  {'-':>10}")
+        typer.echo(f"  {s['channel']:<{width}}  {coherence:>6.3f}" + "".join(cells))
+    for why in reasons:
+        typer.echo(f"  - {why}")

@@ -8,13 +8,14 @@ function runs.
 
 from __future__ import annotations
 
-from typing import Any
+import math
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_integer, check_range
 
-__all__ = ["ANALYSIS_FIGURES", "plot_analysis"]
+__all__ = ["ANALYSIS_FIGURES", "plot_analysis", "default_fmax"]
 
 #: The figures of :func:`plot_analysis`, by ``kind``: panels (rows, columns) and size [in].
 _LAYOUT = {
@@ -28,7 +29,14 @@ ANALYSIS_FIGURES: tuple[str, ...] = tuple(_LAYOUT)
 
 
 def plot_analysis(
-    result: Any, kind: str = "spectrum", *, axes: Any = None, unit: str | None = None
+    result: Any,
+    kind: str = "spectrum",
+    *,
+    axes: Any = None,
+    unit: str | None = None,
+    fmax: float | None = None,
+    frequency_unit: str = "Hz",
+    mate_teeth: int | None = None,
 ) -> Any:
     """One figure of an analysis.
 
@@ -49,6 +57,15 @@ def plot_analysis(
         ``"residual"``, four (2 x 2, row by row) for ``"spectrum"`` (default: a new figure).
     unit : str, optional
         The signal's unit, for the axis labels (``"m/s^2"``, ``"g"``; default: "signal unit").
+    fmax : float, optional
+        Upper end of the raw spectrum [Hz]; default from the data: past the strongest line and
+        every mesh harmonic within 20 dB of it (at least 3.5 mesh harmonics).
+    frequency_unit : str
+        How frequencies are labelled: ``"Hz"``, or ``"cycles/sample"`` for a record without a
+        sampling rate (analysed with ``fs = 1``; times are then in samples).
+    mate_teeth : int, optional
+        Teeth of the mating gear: its shaft's sidebands ``f_m + n f_m / mate_teeth`` are
+        marked too.
 
     Returns
     -------
@@ -61,23 +78,73 @@ def plot_analysis(
         raise ParameterError("kind", kind, "one of " + ", ".join(map(repr, ANALYSIS_FIGURES)))
     if unit is not None and not isinstance(unit, str):
         raise ParameterError("unit", unit, "a string (the signal's unit) or None")
+    if fmax is not None:
+        fmax = check_range("fmax", fmax, 0.0, unit="Hz")
+    if mate_teeth is not None:
+        mate_teeth = check_integer("mate_teeth", mate_teeth, 1)
+    if frequency_unit not in ("Hz", "cycles/sample"):
+        raise ParameterError("frequency_unit", frequency_unit, "'Hz' or 'cycles/sample'")
     shape, size = _LAYOUT[kind]
     if axes is None:
         axes = new_figure(*size, layout="tight").subplots(*shape, squeeze=False)
     grid = axes_grid(axes, shape)
     u = f"[{unit}]" if unit else "[signal unit]"
-    _DRAW[kind](result, grid, u)
+    style = _Style(frequency_unit, fmax, mate_teeth)
+    _DRAW[kind](result, grid, u, style)
     return figure_of(grid[0, 0])
 
 
-def _raw(result: Any, grid: Any, u: str) -> None:
+class _Style(NamedTuple):
+    frequency_unit: str
+    fmax: float | None
+    mate_teeth: int | None
+
+    @property
+    def time_unit(self) -> str:
+        return "s" if self.frequency_unit == "Hz" else "samples"
+
+
+def default_fmax(result: Any) -> float:
+    """Upper end of the raw spectrum's plot [Hz]: 10 % past the strongest line and past every
+    mesh harmonic within 20 dB of it, and at least 3.5 mesh harmonics (at most fs / 2).
+
+    Parameters
+    ----------
+    result : GearAnalysis
+        The analysis whose raw spectrum is plotted.
+
+    Returns
+    -------
+    float
+        The frequency [Hz].
+    """
+    f, a = result.frequency, result.spectrum
+    fm = result.mesh_hz
+    body = f > 0.5 * result.shaft_hz
+    if not body.any() or not np.any(a[body] > 0):
+        return float(min(f[-1], 3.5 * fm))
+    strongest = float(a[body].max())
+    top = float(f[body][np.argmax(a[body])])
+    df = f[1] - f[0]
+    for k in range(1, int(f[-1] // fm) + 1):
+        sel = np.abs(f - k * fm) <= 2 * df
+        if sel.any() and a[sel].max() >= 0.1 * strongest:
+            top = max(top, k * fm)
+    return float(min(f[-1], max(1.1 * top, 3.5 * fm)))
+
+
+def _raw(result: Any, grid: Any, u: str, style: _Style) -> None:
     ax = grid[0, 0]
     n = min(result.signal.size, int(round(5 * result.fs / result.shaft_hz)))
     ax.plot(np.arange(n) / result.fs, result.signal[:n], lw=0.6)
-    ax.set(xlabel="time [s]", ylabel=f"signal {u}", title="Raw signal (first 5 revolutions)")
+    ax.set(
+        xlabel=f"time [{style.time_unit}]",
+        ylabel=f"signal {u}",
+        title="Raw signal (first 5 revolutions)",
+    )
 
 
-def _tsa(result: Any, grid: Any, u: str) -> None:
+def _tsa(result: Any, grid: Any, u: str, style: _Style) -> None:
     ax = grid[0, 0]
     tsa = result.tsa
     deg = np.degrees(tsa.angle)
@@ -87,12 +154,13 @@ def _tsa(result: Any, grid: Any, u: str) -> None:
         xlabel="shaft angle [deg]",
         ylabel=f"signal {u}",
         xlim=(0, 360),
-        title=f"Averaged revolution, {result.shaft_hz:.4g} Hz shaft ({tsa.source})",
+        title=f"Averaged revolution, {result.shaft_hz:.4g} {style.frequency_unit} shaft "
+        f"({tsa.source})",
     )
     ax.legend(loc="upper right", fontsize=8)
 
 
-def _residual(result: Any, grid: Any, u: str) -> None:
+def _residual(result: Any, grid: Any, u: str, style: _Style) -> None:
     top, bottom = grid[:, 0]
     deg = np.degrees(result.tsa.angle)
     top.plot(deg, result.residual, lw=0.7)
@@ -129,25 +197,29 @@ def _label(ax: Any, x: float, y: float, text: str, color: str, *, size: int = 8)
     )
 
 
-def _spectra(result: Any, axes: Any, u: str) -> None:
-    """Raw spectrum and TSA order spectrum, each over three mesh harmonics and zoomed on the
-    first one, with every mesh harmonic and every sideband of the sideband table labelled."""
+def _spectra(result: Any, axes: Any, u: str, style: _Style) -> None:
+    """Raw spectrum up to ``fmax`` and TSA order spectrum over three mesh harmonics, each
+    zoomed on the first one, with every mesh harmonic and every sideband labelled."""
     fr, fm, z = result.shaft_hz, result.mesh_hz, result.teeth
     table = result.sidebands
     n_side = int(table["sideband"].abs().max()) if len(table) else 1
     n_harm = int(table["harmonic"].max()) if len(table) else 1
-    f_unit = "Hz"
+    f_unit = style.frequency_unit
 
-    # raw spectrum, 0 .. (n_harm + 0.5) f_m
+    # raw spectrum, 0 .. fmax
     f, a = result.frequency, result.spectrum
     ax = axes[0, 0]
-    keep = f <= min(f[-1], (n_harm + 0.5) * fm)
+    fmax = default_fmax(result) if style.fmax is None else style.fmax
+    keep = f <= min(f[-1], fmax)
     ax.semilogy(f[keep], a[keep], lw=0.5, color="C0")
     _log_limits(ax, a[keep & (f > 0)])
-    for k in range(1, n_harm + 1):
+    shown = int(f[keep][-1] // fm)
+    step = max(1, math.ceil(shown / 12))  # at most about twelve labels
+    for k in range(1, shown + 1):
         if k * fm <= f[keep][-1]:
-            i = int(np.argmin(np.abs(f - k * fm)))
             ax.axvline(k * fm, color="C1", lw=0.6, ls="--", zorder=0)
+        if k * fm <= f[keep][-1] and (k - 1) % step == 0:
+            i = int(np.argmin(np.abs(f - k * fm)))
             _label(ax, k * fm, float(a[max(i - 2, 0) : i + 3].max()), f"{k} f_m", "C1", size=9)
     ax.set(
         xlabel=f"frequency [{f_unit}]",
@@ -169,11 +241,21 @@ def _spectra(result: Any, axes: Any, u: str) -> None:
         color = "C1" if n == 0 else "C2"
         ax.axvline(pos, color=color, lw=0.6, ls="--" if n == 0 else ":", zorder=0)
         _label(ax, pos, peak, "f_m" if n == 0 else f"{n:+d} f_r", color)
+    if style.mate_teeth is not None:  # the mating gear's shaft: f_m + n f_m / mate_teeth
+        f2 = fm / style.mate_teeth
+        for n in range(-int(half // f2), int(half // f2) + 1):
+            if n:
+                pos = fm + n * f2
+                sel = np.abs(f - pos) <= max(1.5 * df, 0.02 * f2)
+                peak = float(a[sel].max()) if sel.any() else float(a[keep].max())
+                ax.axvline(pos, color="C4", lw=0.6, ls="-.", zorder=0)
+                _label(ax, pos, peak, f"{n:+d} f_r2", "C4", size=7)
     ax.set(
         xlabel=f"frequency [{f_unit}]",
         ylabel=f"amplitude {u}",
         xlim=(fm - half, fm + half),
-        title="Raw spectrum about 1 x f_m: sidebands f_m + n f_r",
+        title="Raw spectrum about 1 x f_m: sidebands f_m + n f_r"
+        + (" and f_m + n f_r2 (mating gear)" if style.mate_teeth else ""),
     )
 
     # TSA order spectrum, 0 .. n_harm z + n_side + 2

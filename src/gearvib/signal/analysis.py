@@ -3,6 +3,8 @@ and indicators (the chain the CLI and the benchmark run)."""
 
 from __future__ import annotations
 
+import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -10,10 +12,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import check_integer, check_range
+from ..errors import GearvibError, ParameterError, check_integer, check_range
 from ._validate import as_signal, check_fs, check_teeth
 from .indicators import indicators_from_tsa, nb4_envelope
 from .spectrum import amplitude_spectrum, envelope_spectrum, tsa_sideband_table
+from .speed import SpeedEstimate, estimate_shaft_speed
 from .tsa import (
     TSAResult,
     difference_signal,
@@ -23,7 +26,150 @@ from .tsa import (
     time_synchronous_average,
 )
 
-__all__ = ["GearAnalysis", "analyze_signal", "synthetic_gear_signal"]
+__all__ = [
+    "GearAnalysis",
+    "analyze_signal",
+    "synthetic_gear_signal",
+    "SpeedWarning",
+    "speed_check",
+    "mesh_coherence",
+    "RETENTION_WARNING",
+]
+
+#: A fixed-speed average that would keep less than this fraction of the first mesh harmonic
+#: (or a tracked speed this far from the nominal one, relatively: 1 %) is warned about.
+RETENTION_WARNING = 0.9
+DEVIATION_WARNING = 0.01
+
+
+class SpeedWarning(UserWarning):
+    """The speed the analysis was given and the speed the signal shows disagree."""
+
+
+def mesh_coherence(tsa: TSAResult, teeth: int, harmonics: int = 3) -> list[float]:
+    """Phase coherence of the first mesh harmonics over the averaged revolutions.
+
+    For order ``m = k teeth``, ``|mean_r X_r(m)| / mean_r |X_r(m)|`` with ``X_r`` the order
+    component of revolution ``r``: 1 when every revolution holds the harmonic in the same phase
+    (the average keeps all of it), lower when the angle drifts between revolutions (a wrong
+    speed smears it out) or when noise rivals it.
+
+    Parameters
+    ----------
+    tsa : TSAResult
+        The average and its revolutions.
+    teeth : int
+        Mesh order.
+    harmonics : int
+        Mesh harmonics evaluated (those below half the points per revolution).
+
+    Returns
+    -------
+    list of float
+        One coherence in [0, 1] per harmonic.
+    """
+    teeth = check_teeth(teeth)
+    p = tsa.points_per_rev
+    orders = [k * teeth for k in range(1, harmonics + 1) if k * teeth < p // 2]
+    if not orders:
+        return []
+    j = np.arange(p)
+    basis = np.exp(-2j * np.pi * np.outer(j, orders) / p)
+    x = tsa.revolutions @ basis
+    mean_abs = np.mean(np.abs(x), axis=0)
+    out = np.abs(np.mean(x, axis=0)) / np.where(mean_abs > 0, mean_abs, np.inf)
+    return [float(v) for v in out]
+
+
+def speed_check(
+    tsa: TSAResult,
+    teeth: int,
+    *,
+    nominal_hz: float | None = None,
+    tracked: SpeedEstimate | None = None,
+) -> tuple[dict[str, Any], list[str]]:
+    """What the averaging's speed was, how steady, and how much of the mesh it kept.
+
+    Parameters
+    ----------
+    tsa : TSAResult
+        The average.
+    teeth : int
+        Mesh order.
+    nominal_hz : float, optional
+        The nominal speed the user gave [Hz].
+    tracked : SpeedEstimate, optional
+        The tracked shaft angle (to tell what a fixed-speed average at ``nominal_hz`` keeps).
+
+    Returns
+    -------
+    report : dict
+        ``source``, ``shaft_hz``, ``nominal_hz``, ``tracked_hz``, ``deviation`` (tracked /
+        nominal - 1), ``revolution_hz_min`` / ``_max``, ``spread`` (standard deviation of the
+        revolution speeds over their mean), ``mesh_coherence`` (of the average, per harmonic:
+        :func:`mesh_coherence`), ``fixed_speed_retention`` (of the first mesh harmonic, had the
+        average run at the nominal speed), ``harmonic_tracked`` and ``reference`` (the channel
+        the speed was tracked on).
+    warnings : list of str
+        Disagreements between the nominal and the tracked speed, in words.
+    """
+    report: dict[str, Any] = {
+        "source": tsa.source,
+        "shaft_hz": tsa.shaft_hz,
+        "nominal_hz": nominal_hz,
+        "tracked_hz": None,
+        "deviation": None,
+        "revolution_hz_min": None,
+        "revolution_hz_max": None,
+        "spread": None,
+        "mesh_coherence": mesh_coherence(tsa, teeth),
+        "fixed_speed_retention": None,
+        "harmonic_tracked": None,
+        "reference": None,
+    }
+    if tsa.start_times.size > 2 and tsa.source != "nominal":
+        rev = 1.0 / np.diff(tsa.start_times)
+        report.update(
+            revolution_hz_min=float(rev.min()),
+            revolution_hz_max=float(rev.max()),
+            spread=float(np.std(rev) / np.mean(rev)),
+        )
+    notes: list[str] = []
+    if tracked is not None:
+        report.update(
+            tracked_hz=tracked.shaft_hz,
+            harmonic_tracked=tracked.harmonic,
+            reference=tracked.reference,
+        )
+        if report["spread"] is None:
+            rev = tracked.revolution_hz()
+            if rev.size > 1:
+                report.update(
+                    revolution_hz_min=float(rev.min()),
+                    revolution_hz_max=float(rev.max()),
+                    spread=float(np.std(rev) / np.mean(rev)),
+                )
+    if nominal_hz is not None and tracked is not None:
+        dev = tracked.shaft_hz / nominal_hz - 1
+        kept = tracked.fixed_speed_retention(teeth, nominal_hz)
+        report.update(deviation=dev, fixed_speed_retention=kept)
+        lost = math.isfinite(kept) and kept < RETENTION_WARNING
+        if lost or abs(dev) > DEVIATION_WARNING:
+            where = f" on {tracked.reference}" if tracked.reference else ""
+            if tsa.source == "nominal":
+                what = (
+                    f"the average at the fixed nominal speed {nominal_hz:.6g} Hz keeps "
+                    f"{kept:.0%} of the first mesh harmonic: the signal{where} runs at "
+                    f"{tracked.shaft_hz:.6g} Hz ({dev:+.3%}); track the speed instead"
+                )
+            else:
+                what = (
+                    f"the nominal speed {nominal_hz:.6g} Hz is not the signal's: tracked "
+                    f"{tracked.shaft_hz:.6g} Hz{where} ({dev:+.3%}); an average at the nominal "
+                    f"speed would keep {kept:.0%} of the first mesh harmonic"
+                )
+            notes.append(what)
+    return report, notes
 
 
 @dataclass(frozen=True)
@@ -52,6 +198,11 @@ class GearAnalysis:
         Sideband table of the TSA, dB re each mesh harmonic.
     indicators : dict
         Indicator name -> value.
+    speed : dict
+        How the speed was found and how well the average kept the mesh (:func:`speed_check`).
+    warnings : tuple of str
+        Disagreements between the given and the measured speed (also issued as
+        :class:`SpeedWarning`).
     """
 
     signal: np.ndarray = field(repr=False)
@@ -69,6 +220,8 @@ class GearAnalysis:
     envelope_spectrum: np.ndarray = field(repr=False)
     sidebands: pd.DataFrame = field(repr=False)
     indicators: dict[str, float]
+    speed: dict[str, Any] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     @property
     def shaft_hz(self) -> float:
@@ -96,6 +249,8 @@ class GearAnalysis:
             "speed_source": self.tsa.source,
             "n_revolutions": self.tsa.n_revolutions,
             "points_per_rev": self.tsa.points_per_rev,
+            "speed": dict(self.speed),
+            "warnings": list(self.warnings),
             "indicators": dict(self.indicators),
             "undefined": {
                 f"indicators.{k}": v for k, v in getattr(self.indicators, "undefined", {}).items()
@@ -111,7 +266,8 @@ class GearAnalysis:
             ``"raw"``, ``"tsa"``, ``"residual"`` or ``"spectrum"``
             (:data:`gearvib.plotting.ANALYSIS_FIGURES`).
         **kwargs
-            Passed to :func:`~gearvib.plotting.plot_analysis` (``axes``, ``unit``).
+            Passed to :func:`~gearvib.plotting.plot_analysis` (``axes``, ``unit``, ``fmax``,
+            ``frequency_unit``, ``mate_teeth``).
 
         Returns
         -------
@@ -141,6 +297,9 @@ def analyze_signal(
     residual_variances: Sequence[float] = (),
     envelope_variances: Sequence[float] = (),
     baseline_variance: float | None = None,
+    track_speed: bool | None = None,
+    speed: SpeedEstimate | None = None,
+    mesh_hz: float | None = None,
 ) -> GearAnalysis:
     """Full analysis of one channel: TSA, regular/residual/difference signals, raw, order and
     envelope spectra, sideband table and every indicator.
@@ -160,7 +319,8 @@ def analyze_signal(
     teeth : int
         Teeth of the gear on the averaged shaft (the mesh order).
     shaft_hz : float, optional
-        Constant shaft speed [Hz].
+        Nominal shaft speed [Hz]: without a tacho, a starting point around which the speed is
+        tracked from the mesh phase (``track_speed=False`` averages at it as a constant).
     pulse_times, tacho, pulses_per_rev, points_per_rev
         Speed source and resampling, as :func:`gearvib.signal.time_synchronous_average`; with
         none of ``shaft_hz``, ``pulse_times``, ``tacho`` the speed is tracked from the mesh.
@@ -170,6 +330,20 @@ def analyze_signal(
         Mesh harmonics in the sideband table.
     table_sidebands : int
         Sidebands each side of every harmonic in the sideband table.
+    track_speed : bool, optional
+        With ``shaft_hz`` and no tacho: track the speed around it (the default, None or True)
+        or keep it fixed (False; the speed is still tracked, when it can be, to report what
+        the fixed average lost).
+    speed : SpeedEstimate, optional
+        A speed tracked on another channel of the same record (a reference channel:
+        :func:`gearvib.signal.estimate_shaft_speed`), used instead of tracking this one.
+    mesh_hz : float, optional
+        Approximate mesh frequency [Hz], a hint for finding the mesh line (within 10 %).
+
+    Warns
+    -----
+    SpeedWarning
+        When the nominal and the tracked speed disagree (see :attr:`GearAnalysis.warnings`).
 
     Returns
     -------
@@ -186,16 +360,46 @@ def analyze_signal(
             check_range(f"{name}[{i}]", v, 0.0, low_inclusive=True)
     table_harmonics = check_integer("table_harmonics", table_harmonics, 1)
     table_sidebands = check_integer("table_sidebands", table_sidebands, 0)
-    tsa = time_synchronous_average(
-        x,
-        fs,
-        shaft_hz=shaft_hz,
-        pulse_times=pulse_times,
-        tacho=tacho,
-        pulses_per_rev=pulses_per_rev,
-        teeth=teeth,
-        points_per_rev=points_per_rev,
-    )
+    if speed is not None and not isinstance(speed, SpeedEstimate):
+        raise ParameterError("speed", type(speed).__name__, "a SpeedEstimate or None")
+    nominal = None if shaft_hz is None else check_range("shaft_hz", shaft_hz, 0.0, unit="Hz")
+    fixed = nominal is not None and track_speed is False
+    tracked = speed
+    if tacho is None and pulse_times is None:
+        if speed is not None and speed.time is None:
+            raise ParameterError("speed", "an estimate without a tracked angle", "track=True")
+        if tracked is None:
+            try:
+                tracked = estimate_shaft_speed(
+                    x, fs, teeth=teeth, shaft_hz=nominal, mesh_hz=mesh_hz
+                )
+            except GearvibError:
+                if not fixed:
+                    raise
+                tracked = None  # fixed at the nominal speed: the check is skipped
+        if fixed:
+            tsa = time_synchronous_average(
+                x, fs, shaft_hz=nominal, teeth=teeth, points_per_rev=points_per_rev
+            )
+        else:
+            assert tracked is not None
+            tsa = time_synchronous_average(
+                x, fs, speed=tracked, teeth=teeth, points_per_rev=points_per_rev
+            )
+    else:
+        tsa = time_synchronous_average(
+            x,
+            fs,
+            shaft_hz=shaft_hz,
+            pulse_times=pulse_times,
+            tacho=tacho,
+            pulses_per_rev=pulses_per_rev,
+            teeth=teeth,
+            points_per_rev=points_per_rev,
+        )
+    report, notes = speed_check(tsa, teeth, nominal_hz=nominal, tracked=tracked)
+    for note in notes:
+        warnings.warn(note, SpeedWarning, stacklevel=2)
     ci = indicators_from_tsa(
         tsa,
         teeth,
@@ -228,6 +432,8 @@ def analyze_signal(
         envelope_spectrum=ae,
         sidebands=table,
         indicators=ci,
+        speed=report,
+        warnings=tuple(notes),
     )
 
 

@@ -63,6 +63,7 @@ from .tsa import (
 
 __all__ = [
     "Indicators",
+    "NUMERICAL_FLOOR",
     "rms",
     "peak",
     "peak_to_peak",
@@ -583,7 +584,35 @@ def indicators_from_tsa(
         "sideband_index": sideband_index(avg, teeth),
         "energy_operator": energy_operator(avg),
     }
-    return Indicators(values, _reasons(values, avg, d, r, y, env, base))
+    reasons = _reasons(values, avg, d, r, y, env, base)
+    y_rms = rms(y)
+    for part, signal, names in (
+        ("difference", d, _FROM_DIFFERENCE),
+        ("residual", r, _FROM_RESIDUAL),
+    ):
+        ratio = rms(signal) / y_rms if y_rms > 0 else math.nan
+        if ratio < NUMERICAL_FLOOR:
+            why = (
+                f"the {part} signal is at the numerical floor (its RMS is {ratio:.2g} of the "
+                f"regular signal's, below {NUMERICAL_FLOOR:g}): the average holds nothing "
+                "beyond the mesh harmonics but rounding and interpolation error"
+            )
+            for name in names:
+                if math.isfinite(values[name]):
+                    values[name] = math.nan
+                    reasons[name] = why
+    return Indicators(values, reasons)
+
+
+#: RMS of the residual (or difference) signal, relative to the regular signal's, below which
+#: it is rounding and interpolation error, not a measurement. A noise-free simulation of the
+#: healthy reference pair leaves 1e-5 (51.2 kHz) to 2e-4 (51.3 kHz, where the samples per
+#: revolution are not a round number) in its pinion acceleration; a 0.5 mm root crack leaves
+#: 4.6e-3 and a 1.5 mm one 3.7e-2; a measured signal's noise alone leaves 1e-2 or more.
+NUMERICAL_FLOOR = 1e-3
+#: Indicators computed from the difference signal, and from the residual signal.
+_FROM_DIFFERENCE = ("FM4", "M6A", "M8A", "energy_ratio")
+_FROM_RESIDUAL = ("NA4", "NA4*")
 
 
 #: What each indicator is computed from, to say why it is undefined for an input.

@@ -7,7 +7,7 @@ Finding the mesh fundamental
     sidebands ``k f_m +- n f_r`` and, on many rigs, lines at half the mesh frequency. The
     highest peak is therefore not the mesh frequency. :func:`mesh_candidates` scores every
     candidate fundamental ``f`` by its whole harmonic family: each slot ``k f`` up to 0.45 fs
-    scores its prominence above the local spectral floor less 10 dB, between -10 and +30, so a
+    scores its prominence above the local spectral floor less 10 dB, between -10 and +60, so a
     line present counts and a slot empty costs. Multiples of the fundamental lose the
     harmonics they skip; sub-harmonics pay for their empty slots. When the tooth count is
     known, the candidate also implies a shaft speed ``f / teeth``: it must be the strongest
@@ -62,7 +62,7 @@ __all__ = [
 #: local floor [dB]; a slot scores its prominence less this, clipped to [-LINE_DB, CAP_DB].
 LINE_DB = 10.0
 #: Most a single slot adds to a candidate's score [dB]: a family of lines beats one huge line.
-CAP_DB = 30.0
+CAP_DB = 60.0
 #: Width of the running median that gives the local floor [spectral bins].
 FLOOR_BINS = 101
 #: Upper end of the band searched for harmonics, as a fraction of the sampling rate (above it
@@ -206,9 +206,14 @@ def detect_pulses(
     return (idx - 1 + frac) / fs
 
 
-def _welch_amplitude(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
+def _welch_amplitude(
+    x: np.ndarray, fs: float, resolution_hz: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Welch amplitude spectrum: segments of a quarter of the record (a power of two), or
+    long enough for ``resolution_hz`` steps, at most the whole record."""
     n = x.size
-    nperseg = int(min(n, 2 ** math.ceil(math.log2(max(n / 4, 256)))))
+    want = max(n / 4, 256) if resolution_hz is None else max(n / 4, 256, fs / resolution_hz)
+    nperseg = int(min(n, 2 ** math.ceil(math.log2(want))))
     f, p = sps.welch(x - x.mean(), fs, nperseg=nperseg)
     return f, np.sqrt(p)
 
@@ -222,9 +227,9 @@ def _peak_near(f: np.ndarray, a: np.ndarray, fc: float, tol: float) -> float:
 class _Lines:
     """A Welch spectrum as prominence above its local floor [dB], with running maxima."""
 
-    def __init__(self, x: np.ndarray, fs: float):
+    def __init__(self, x: np.ndarray, fs: float, resolution_hz: float | None = None):
         self.fs = fs
-        self.f, a = _welch_amplitude(x, fs)
+        self.f, a = _welch_amplitude(x, fs, resolution_hz)
         self.df = float(self.f[1] - self.f[0])
         level = 20 * np.log10(a + np.finfo(float).tiny)
         size = min(FLOOR_BINS, level.size - (level.size % 2 == 0))
@@ -292,10 +297,9 @@ def _score(lines: _Lines, fc: float, teeth: int | None, harmonics: int | None) -
     comb = 0.0
     if teeth is not None:
         fr = fc / teeth
-        tol = max(1, min(3, int(fr / lines.df / 5)))
         n = np.array([-3, -2, -1, 1, 2, 3], dtype=float)
         freqs = (k[present[:3], None] * fc + n[None, :] * fr).ravel()
-        comb = float(_slot_scores(lines.around(freqs, tol)).sum())
+        comb = float(_slot_scores(lines.around(freqs, 1)).sum())
     return family + comb, family, comb, int(present.size)
 
 
@@ -308,7 +312,7 @@ def _candidates(
     and sub-multiples."""
     prom = lines.prominence
     peaks, _ = sps.find_peaks(prom, height=LINE_DB, distance=3)
-    lowest = 20 * lines.df
+    lowest = (20 if band is None else 5) * lines.df  # clear of the mean's leakage
     if teeth is not None:
         lowest = max(lowest, 3 * lines.df * teeth)  # the implied shaft speed is resolved
     f = peaks * lines.df
@@ -451,7 +455,9 @@ def mesh_candidates(
     band = _band(fs, hint_hz, search_hz)
     if np.ptp(x) == 0:
         raise ParameterError("signal", "a constant signal", "a gear signal with a mesh line")
-    lines = _Lines(x, fs)
+    # with a tooth count and a band, steps of an eighth of the lowest shaft speed in it
+    resolution = None if teeth is None or band is None else band[0] / teeth / 8
+    lines = _Lines(x, fs, resolution)
     rows = []
     for fc in _candidates(lines, teeth, band):
         total, family, comb, found = _score(lines, fc, teeth, harmonics)
@@ -526,7 +532,9 @@ def estimate_mesh_frequency(
     if table.empty:
         top = band[1] if band is not None else lines.top
         most = int(top / (3 * lines.df))
-        if most < 8:  # no gear of a usual tooth count is resolved: the record is too short
+        if (
+            lines.top / (3 * lines.df) < 8
+        ):  # no gear of a usual tooth count is resolved: the record is too short
             raise ParameterError(
                 "signal",
                 f"{x.size} samples ({x.size / fs:.3g} s)",
@@ -771,18 +779,18 @@ def estimate_shaft_speed(
         hint = teeth * check_range("shaft_hz", shaft_hz, 0.0, fs / 2, unit="Hz")
         if hint > TOP * fs:
             raise ParameterError(
-                "shaft_hz",
-                shaft_hz,
-                f"a speed whose mesh frequency ({hint:.5g} Hz with {teeth} teeth) lies below "
-                f"{TOP:g} fs = {TOP * fs:.5g} Hz",
+                "teeth",
+                teeth,
+                f"a tooth count whose mesh frequency at {shaft_hz:g} Hz ({hint:.5g} Hz) lies "
+                f"below {TOP:g} fs = {TOP * fs:.5g} Hz: at most {int(TOP * fs / shaft_hz)}",
             )
     fm = estimate_mesh_frequency(x, fs, teeth=teeth, hint_hz=hint, search_hz=search_hz)
     if teeth is None:
         teeth = estimate_mesh_order(x, fs, fm, teeth_range=teeth_range)
     if not track:
         return SpeedEstimate(fm / teeth, fm, teeth, "spectrum")
-    lines = _Lines(x, fs)
     fr = fm / teeth
+    lines = _Lines(x, fs, fr / 8)
     k = np.arange(1, 6)
     k = k[k * fm + fr / 2 < fs / 2]
     levels = np.nan_to_num(lines.around(k * fm, 3), nan=-np.inf)

@@ -41,7 +41,7 @@ from scipy import ndimage
 
 from ..errors import ParameterError, check_integer, check_range
 from ._validate import as_signal, check_fs, check_teeth
-from .speed import detect_pulses, estimate_shaft_speed
+from .speed import SpeedEstimate, detect_pulses, estimate_shaft_speed
 
 __all__ = [
     "TSAResult",
@@ -291,6 +291,7 @@ def time_synchronous_average(
     upsample: int = UPSAMPLE,
     tacho_threshold: float | None = None,
     track_speed: bool = False,
+    speed: SpeedEstimate | None = None,
 ) -> TSAResult:
     """Time-synchronous average of a gear vibration signal [1]_, [2]_.
 
@@ -329,7 +330,11 @@ def time_synchronous_average(
         Threshold for the pulse detection, in the units of ``tacho`` (see
         :func:`detect_pulses`; default: halfway between its 1st and 99th percentiles).
     track_speed : bool
-        Estimate the speed from the mesh phase even when ``shaft_hz`` is given.
+        Estimate the speed from the mesh phase even when ``shaft_hz`` is given (then only a
+        guess that guides the search for the mesh line).
+    speed : SpeedEstimate, optional
+        A shaft angle already tracked (:func:`gearvib.signal.estimate_shaft_speed`, e.g. on
+        a reference channel of the same record), used as the knots of the resampling.
 
     Returns
     -------
@@ -338,13 +343,21 @@ def time_synchronous_average(
     x = as_signal(x, min_length=8)
     fs = check_fs(fs)
     ppr = check_integer("pulses_per_rev", pulses_per_rev, 1)
-    given = [name for name, v in (("tacho", tacho), ("pulse_times", pulse_times)) if v is not None]
+    given = [
+        name
+        for name, v in (("tacho", tacho), ("pulse_times", pulse_times), ("speed", speed))
+        if v is not None
+    ]
     if shaft_hz is not None and not track_speed:
         given.append("shaft_hz")
     if len(given) > 1:
         raise ParameterError(
-            "/".join(given), "several speed sources", "one of tacho, pulse_times, shaft_hz"
+            "/".join(given), "several speed sources", "one of tacho, pulse_times, speed, shaft_hz"
         )
+    if speed is not None and (
+        not isinstance(speed, SpeedEstimate) or speed.time is None or speed.angle is None
+    ):
+        raise ParameterError("speed", repr(speed)[:60], "a SpeedEstimate with a tracked angle")
     if tacho is not None:
         tach = as_signal(tacho, "tacho", 3)
         if tach.size != x.size:
@@ -363,6 +376,8 @@ def time_synchronous_average(
                 )
     elif pulse_times is not None:
         source = "pulses"
+    elif speed is not None:
+        source = "mesh-tracking"
     elif shaft_hz is not None and not track_speed:
         source = "nominal"
     else:
@@ -383,11 +398,18 @@ def time_synchronous_average(
             raise ParameterError("pulse_times", "non-increasing times", "strictly increasing [s]")
         # angle zero at the first pulse
         ak = 2 * np.pi * np.arange(tk.size) / ppr
-        speed = (tk.size - 1) / ppr / (tk[-1] - tk[0])
+        speed_hz = (tk.size - 1) / ppr / (tk[-1] - tk[0])
+    elif speed is not None:
+        assert speed.time is not None and speed.angle is not None
+        tk, ak, speed_hz = speed.time, speed.angle, speed.shaft_hz
+        if tk[-1] > (x.size - 1) / fs + 1.0 / fs or tk.size < 2:
+            raise ParameterError(
+                "speed", f"an angle tracked over {tk[-1]:.4g} s", "one of this record"
+            )
     elif source == "nominal":
-        speed = check_range("shaft_hz", shaft_hz, 0.0, fs / 2, unit="Hz")
+        speed_hz = check_range("shaft_hz", shaft_hz, 0.0, fs / 2, unit="Hz")
         tk = np.array([0.0, (x.size - 1) / fs])
-        ak = 2 * np.pi * speed * tk
+        ak = 2 * np.pi * speed_hz * tk
     else:
         if teeth is None:
             raise ParameterError(
@@ -398,20 +420,20 @@ def time_synchronous_average(
             )
         est = estimate_shaft_speed(x, fs, teeth=teeth, shaft_hz=shaft_hz)
         assert est.time is not None and est.angle is not None
-        tk, ak, speed = est.time, est.angle, est.shaft_hz
+        tk, ak, speed_hz = est.time, est.angle, est.shaft_hz
     if points_per_rev is None:
-        points_per_rev = _default_points(fs, speed)
+        points_per_rev = _default_points(fs, speed_hz)
     revs, starts = angular_resample(
         x, fs, tk, ak, points_per_rev, interpolation=interpolation, upsample=upsample
     )
     if source != "nominal" and starts.size > 1:
         period = float(np.mean(np.diff(starts)))
-        speed = 1.0 / period if period > 0 else speed
+        speed_hz = 1.0 / period if period > 0 else speed_hz
     return TSAResult(
         average=revs.mean(axis=0),
         revolutions=revs,
         points_per_rev=int(points_per_rev),
-        shaft_hz=float(speed),
+        shaft_hz=float(speed_hz),
         fs=fs,
         source=source,
         start_times=starts,
