@@ -203,3 +203,135 @@ def test_analyze_reads_what_simulate_wrote(cli, tmp_path):
     assert code == 0, err
     s = json.loads(out)
     assert s["channel"] == "acc_y_p" and s["fs"] == 51_200.0 and s["n_revolutions"] >= 4
+
+
+# -- records as users bring them: DAQ MAT files, several channels, one file per channel -------
+
+
+def rig_channels(n=3, duration=4.0, fs=25600.0, rpm=1999.77, seed=3):
+    """Accelerometers of one gearbox run (23 teeth, sidebands of a local fault), each its own
+    gain, phase and noise, at a speed a little off the nominal 2000 rpm."""
+    fr = rpm / 60
+    t = np.arange(int(duration * fs)) / fs
+    theta = 2 * np.pi * fr * t
+    rng = np.random.default_rng(seed)
+    mod = 1 + 0.2 * np.cos(theta) + 0.08 * np.cos(2 * theta)
+    cols = [
+        g * (np.cos(23 * theta + p) + 0.4 * np.cos(46 * theta + 2 * p)) * mod
+        + 0.3 * rng.normal(size=t.size)
+        for g, p in zip(np.linspace(1.0, 0.4, n), np.linspace(0, 2, n), strict=True)
+    ]
+    return np.column_stack(cols), fs, fr
+
+
+def test_a_daq_mat_file_gives_rate_and_names_and_all_channels_are_analysed(cli, tmp_path):
+    """A libmatio-written DAQ file: Head_1 with SampFreq and the names, the data in Data1 after
+    a zero-filled Data1; the nominal 2000 rpm is 0.0115 % off the run's speed."""
+    import io
+
+    import scipy.io
+
+    data, fs, fr = rig_channels()
+    names = np.array([f"Input{i + 1}(t)" for i in range(3)], dtype=object)
+    blobs = []
+    for group in (
+        {"Head_1": {"SampFreq": fs, "XInc": 1 / fs, "Name": names}, "Data1": 0 * data},
+        {"Data1": data},
+    ):
+        buf = io.BytesIO()
+        scipy.io.savemat(buf, group)
+        blobs.append(buf.getvalue())
+    path = tmp_path / "run.mat"
+    path.write_bytes(blobs[0] + blobs[1][128:])
+    code, out, err = cli(
+        "analyze", str(path), "--teeth", "23", "--shaft-hz", "2000rpm", "--channel", "all",
+        "--json", "--no-plot",
+    )  # fmt: skip
+    assert code == 0, err
+    rows = json.loads(out)
+    assert [r["channel"] for r in rows] == ["Input1(t)", "Input2(t)", "Input3(t)"]
+    assert all(r["fs"] == fs for r in rows)
+    for r in rows:
+        sp = r["speed"]
+        assert sp["source"] == "mesh-tracking" and sp["reference"] == "Input1(t)"
+        assert sp["tracked_hz"] == pytest.approx(fr, rel=2e-5)
+        assert sp["nominal_hz"] == pytest.approx(2000 / 60)
+        assert sp["fixed_speed_retention"] < 0.9
+    # the disagreement is reported on stderr, once for the record
+    assert err.count("warning") == 1 and "nominal speed 33.3333 Hz is not the signal's" in err
+    # --fixed-speed averages at the nominal speed and says what that loses
+    code, out, err = cli(
+        "analyze", str(path), "--teeth", "23", "--shaft-hz", "2000rpm", "--fixed-speed",
+        "--channel", "Input2(t)", "--json", "--no-plot",
+    )  # fmt: skip
+    assert code == 0, err
+    fixed = json.loads(out)
+    assert fixed["speed_source"] == "nominal" and "fixed nominal speed" in err
+    tracked = next(r for r in rows if r["channel"] == "Input2(t)")
+    assert fixed["indicators"]["rms"] < tracked["indicators"]["rms"]  # the mesh smeared out
+    # a rate that contradicts the file's is an error naming both
+    code, _, err = cli("analyze", str(path), "--teeth", "23", "--fs", "51200", "--no-plot")
+    assert code == 2 and "51200" in err and "25600" in err and "Head_1.SampFreq" in err
+
+
+def test_one_file_per_channel_is_one_record(cli, tmp_path):
+    data, fs, fr = rig_channels()
+    for i in range(3):
+        gv.io.write_csv(tmp_path / f"run_ch{i}.csv", gv.Signal(data[:, i], fs, ("acc",), ("g",)))
+    pattern = str(tmp_path / "run_ch*.csv")
+    code, out, err = cli(
+        "analyze", pattern, "--teeth", "23", "--channel", "all", "--speed-channel", "2",
+        "--json", "-o", str(tmp_path / "o"),
+    )  # fmt: skip
+    assert code == 0, err
+    rows = json.loads(out)
+    assert len(rows) == 3 and len({r["record"] for r in rows}) == 1
+    assert rows[0]["speed"]["reference"] == rows[0]["channel"].replace("0", "2")
+    assert len({r["shaft_hz"] for r in rows}) == 1
+    assert rows[0]["run_position"] == rows[2]["run_position"] == 0  # not a run in time order
+    files = sorted(str(tmp_path / f"run_ch{i}.csv") for i in range(3))
+    code, out2, err = cli(
+        "analyze", *files, "--files-are", "channels", "--teeth", "23", "--channel", "all",
+        "--speed-channel", "2", "--json", "--no-plot",
+    )  # fmt: skip
+    assert code == 0, err
+    again = json.loads(out2)
+    assert [r["indicators"] for r in again] == [r["indicators"] for r in rows]
+    # files that cannot be channels of one record are named
+    gv.io.write_csv(tmp_path / "short.csv", gv.Signal(data[:1000, 0], fs, ("acc",)))
+    code, _, err = cli(
+        "analyze", files[0], str(tmp_path / "short.csv"), "--files-are", "channels",
+        "--teeth", "23", "--no-plot",
+    )  # fmt: skip
+    assert code == 2 and "1000 samples" in err and err.count("\n") == 1
+    code, _, err = cli("analyze", str(tmp_path / "nothing*.csv"), "--teeth", "23", "--no-plot")
+    assert code == 2 and "no file matches" in err
+
+
+def test_the_table_of_several_channels_and_its_csv(cli, tmp_path):
+    data, fs, _ = rig_channels()
+    path = tmp_path / "rec.csv"
+    gv.io.write_csv(path, gv.Signal(data, fs, ("a", "b", "c"), ("g", "g", "g")))
+    code, out, err = cli(
+        "analyze", str(path), "--teeth", "23", "--channel", "a,c", "--mate-teeth", "84",
+        "--fmax", "3khz", "-o", str(tmp_path / "o"),
+    )  # fmt: skip
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0].startswith("rec: fs 25600 Hz, 2 channels")
+    assert lines[1].startswith("speed: shaft") and "on a" in lines[1]
+    assert any(line.split()[:1] == ["a"] for line in lines) and any(
+        line.split()[:1] == ["c"] for line in lines
+    )
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "o" / "indicators.csv")))
+    assert [r["channel"] for r in rows] == ["a", "c"]
+    assert float(rows[0]["kurtosis"]) > 0 and rows[0]["speed_reference"] in ("a", "c")
+    assert (tmp_path / "o" / "rec_c_spectrum.png").is_file()
+    code, _, err = cli("analyze", str(path), "--teeth", "23", "--channel", "a,zz", "--no-plot")
+    assert code == 2 and "--channel = 'zz'" in err
+    code, _, err = cli("analyze", str(path), "--teeth", "23", "--fixed-speed", "--no-plot")
+    assert code == 2 and "--fixed-speed" in err and "--shaft-hz" in err
+    code, _, err = cli("analyze", str(path), "--teeth", "23", "--files-are", "x", "--no-plot")
+    assert code == 2 and "--files-are = 'x'" in err

@@ -138,3 +138,21 @@ def test_indicators_mapping_and_errors():
     with pytest.raises(gv.ParameterError) as info:
         gv.indicators(x, -1.0, teeth=Z, shaft_hz=fr)
     assert info.value.name == "fs"
+
+
+def test_residual_indicators_at_the_numerical_floor_are_not_given():
+    """A noise-free average of mesh harmonics only: its residual is rounding (far below
+    NUMERICAL_FLOOR of the regular signal), and FM4, M6A, M8A, NA4, NA4* and the energy ratio
+    of it are undefined with that reason; noise at 1 % of the mesh makes them meaningful."""
+    p, z = 1024, 23
+    th = 2 * np.pi * np.arange(p) / p
+    clean = np.cos(z * th) + 0.3 * np.cos(2 * z * th) + 1e-9 * np.cos(5 * th + 0.2)
+    ci = gv.signal.indicators_from_tsa(clean, z)
+    for name in ("FM4", "M6A", "M8A", "NA4", "NA4*", "energy_ratio"):
+        assert np.isnan(ci[name]), name
+        assert "numerical floor" in ci.undefined[name], name
+    assert np.isfinite(ci["kurtosis"]) and np.isfinite(ci["FM0"])  # the average itself is fine
+    noisy = clean + 0.01 * np.random.default_rng(0).normal(size=p)
+    ci = gv.signal.indicators_from_tsa(noisy, z)
+    assert all(np.isfinite(ci[k]) for k in ("FM4", "NA4", "energy_ratio"))
+    assert gv.signal.NUMERICAL_FLOOR == pytest.approx(1e-3)

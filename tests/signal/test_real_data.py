@@ -99,3 +99,56 @@ def test_all_twenty_files():
     for f in found.values():
         check(f)
     assert len({f["teeth"] for f in found.values()}) == 1
+
+
+def test_every_channel_of_every_file_gives_the_same_speed():
+    """The speed tracked on each accelerometer (the tooth count, 32, found above from a3 and
+    a4; the mesh line sought near the one found on the file's clearest channel): the four
+    channels of a file agree within 0.1 %. From each channel alone, without any hint, the
+    answer is the right one or an error that asks for a hint, never a wrong speed (channel a1,
+    whose half-mesh lines once made the strongest-series search take half the mesh frequency
+    for four of ten loads, included)."""
+    alone, refused = 0, []
+    for name in ALL:
+        sig = gv.read_signal(DATA / f"{name}.csv.gz", fs_default=1.0)
+        assert sig.metadata["fs_source"] == "default"  # the files give no rate
+        ranked = [
+            (gv.signal.mesh_candidates(sig.channel(c), sig.fs, teeth=32).iloc[0], c)
+            for c in sig.channels
+        ]
+        best = max(ranked, key=lambda r: r[0].score)[0].frequency_hz
+        speeds = [
+            gv.signal.estimate_shaft_speed(sig.channel(c), sig.fs, teeth=32, mesh_hz=best).shaft_hz
+            for c in sig.channels
+        ]
+        assert max(speeds) / min(speeds) - 1 < 1e-3, (name, speeds)
+        # the mesh of a 32-tooth gear at the rig's speed (cycles per sample: rate unknown)
+        assert 0.0735 < 32 * np.mean(speeds) < 0.0745, name
+        for c in sig.channels:
+            try:
+                own = gv.signal.estimate_shaft_speed(sig.channel(c), sig.fs, teeth=32).shaft_hz
+            except gv.ParameterError as exc:
+                assert "mesh_hz" in str(exc)
+                refused.append(f"{name}:{c}")
+                continue
+            alone += 1
+            assert own == pytest.approx(np.mean(speeds), rel=1e-3), (name, c)
+    assert alone >= 76, refused  # 78 of 80 today; b30hz90's a2 and a4 ask for a hint
+
+
+def test_cli_analyses_all_channels_with_one_tracked_speed(cli, tmp_path):
+    import json
+
+    path = DATA / "b30hz0.csv.gz"
+    code, out, err = cli(
+        "analyze", str(path), "--teeth", "32", "--channel", "all", "--json", "-o", str(tmp_path)
+    )
+    assert code == 0, err
+    rows = json.loads(out)
+    assert [r["channel"] for r in rows] == ["a1", "a2", "a3", "a4"]
+    assert len({r["shaft_hz"] for r in rows}) == 1  # one reference speed serves all
+    assert rows[0]["speed"]["reference"] in ("a1", "a2", "a3", "a4")
+    assert all(r["fs"] is None for r in rows)  # frequencies in cycles per sample
+    table = (tmp_path / "indicators.csv").read_text().splitlines()
+    assert len(table) == 5 and table[0].startswith("record,channel")
+    assert (tmp_path / "b30hz0_a1_spectrum.png").is_file()

@@ -16,7 +16,9 @@ from __future__ import annotations
 import contextlib
 import glob
 import math
+import os
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -26,6 +28,10 @@ from ._output import json_text, prepare_folder, status
 
 #: How several FILEs relate.
 FILES_ARE = ("records", "channels", "run")
+#: Samples of each channel scored to choose the reference channel of the speed.
+REFERENCE_SAMPLES = 2**15
+#: Channels analysed at once (threads: the FFTs and the resampling release the GIL).
+WORKERS = max(1, min(4, os.cpu_count() or 1))
 #: Indicators of the table printed for several channels (all are in the JSON and the CSV).
 _TABLE = ("rms", "kurtosis", "FM0", "FM4", "NA4", "NB4", "energy_ratio", "sideband_index")
 
@@ -321,10 +327,12 @@ def _reference(sig, columns, options) -> int:
     hint = options["hint"]
     if hint is None and options["nominal"] is not None:
         hint = options["teeth"] * options["nominal"]
+    # scored on the first REFERENCE_SAMPLES of each channel: enough to rank them
+    n = min(sig.n_samples, REFERENCE_SAMPLES)
     best, best_score = columns[0], -math.inf
     for c in columns:
         try:
-            table = mesh_candidates(sig.data[:, c], sig.fs, teeth=options["teeth"], hint_hz=hint)
+            table = mesh_candidates(sig.data[:n, c], sig.fs, teeth=options["teeth"], hint_hz=hint)
         except GearvibError:
             continue
         if not table.empty and table.score.iloc[0] > best_score:
@@ -377,25 +385,34 @@ def _analyze_record(record, options, channel, speed_channel, history, run):
                 raise
     done, notes = [], []
     several = len(columns) > 1
-    for c in columns:
+
+    def one(c: int):
+        past_r, past_e = history.get(sig.channels[c], ([], [])) if run else ([], [])
+        return analyze_signal(
+            sig.data[:, c],
+            sig.fs,
+            teeth=teeth,
+            shaft_hz=nominal,
+            tacho=tach,
+            pulses_per_rev=options["pulses_per_rev"],
+            points_per_rev=options["points_per_rev"],
+            residual_variances=past_r,
+            envelope_variances=past_e,
+            track_speed=False if options["fixed"] else None,
+            speed=est,
+            mesh_hz=options["hint"],
+        )
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SpeedWarning)
+        if len(columns) > 1 and WORKERS > 1:
+            with ThreadPoolExecutor(min(WORKERS, len(columns))) as pool:
+                results = list(pool.map(one, columns))
+        else:
+            results = [one(c) for c in columns]
+    for c, result in zip(columns, results, strict=True):
         name = sig.channels[c]
         past_r, past_e = history.setdefault(name, ([], [])) if run else ([], [])
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", SpeedWarning)
-            result = analyze_signal(
-                sig.data[:, c],
-                sig.fs,
-                teeth=teeth,
-                shaft_hz=nominal,
-                tacho=tach,
-                pulses_per_rev=options["pulses_per_rev"],
-                points_per_rev=options["points_per_rev"],
-                residual_variances=past_r,
-                envelope_variances=past_e,
-                track_speed=False if options["fixed"] else None,
-                speed=est,
-                mesh_hz=options["hint"],
-            )
         notes.extend(n for n in result.warnings if n not in notes)
         position = len(past_r)
         if run:

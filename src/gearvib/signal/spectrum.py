@@ -16,11 +16,13 @@ References
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy import fft as sfft
 from scipy import signal as sps
 
 from ..errors import ParameterError, check_integer, check_range
@@ -40,10 +42,19 @@ __all__ = [
 
 def _window(name: str, n: int) -> np.ndarray:
     try:
-        return sps.get_window(name, n, fftbins=True)
+        return _cached_window(name, n)
     except (ValueError, TypeError):
         allowed = "a scipy.signal window name ('hann', 'flattop', ...)"
         raise ParameterError("window", name, allowed) from None
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_window(name: str, n: int) -> np.ndarray:
+    """The window, computed once per name and length (the channels of a record share it);
+    read-only, as it is shared."""
+    w = sps.get_window(name, n, fftbins=True)
+    w.setflags(write=False)
+    return w
 
 
 def amplitude_spectrum(
@@ -80,7 +91,7 @@ def amplitude_spectrum(
     nfft = n if nfft is None else check_integer("nfft", nfft, n)
     w = _window(window, n)
     xx = x - x.mean() if detrend else x
-    amp = np.abs(np.fft.rfft(xx * w, n=nfft)) / w.sum()
+    amp = np.abs(sfft.rfft(xx * w, n=nfft)) / w.sum()
     amp[1:] *= 2
     if nfft % 2 == 0:
         amp[-1] /= 2
@@ -205,12 +216,12 @@ def band_envelope(x: Any, fs: float, band: tuple[float, float]) -> np.ndarray:
     keep = (f >= lo) & (f <= hi)
     if not keep.any():
         raise ParameterError("band", band, f"a band wider than the resolution {fs / n:g} Hz")
-    spec = np.fft.rfft(x)
+    spec = sfft.rfft(x)
     full = np.zeros(n, dtype=complex)
     full[: f.size][keep] = 2 * spec[keep]
     if keep[0]:
         full[0] = spec[0]
-    return np.abs(np.fft.ifft(full))
+    return np.abs(sfft.ifft(full))
 
 
 def envelope_spectrum(

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy import fft as sfft
 from scipy import ndimage
 from scipy import signal as sps
 
@@ -567,6 +568,12 @@ def estimate_mesh_frequency(
     if len(table) > 1 and teeth is not None:
         fr = best.frequency_hz / teeth
         distinct = table[(table.frequency_hz - best.frequency_hz).abs() > max(3 * lines.df, fr / 2)]
+        # a multiple of the best is no rival: the best is a line and explains all its lines
+        ratio = distinct.frequency_hz / best.frequency_hz
+        multiple = (ratio.round() >= 2) & (
+            (ratio - ratio.round()).abs() * best.frequency_hz < fr / 4
+        )
+        distinct = distinct[~multiple]
         if not distinct.empty and best.score - distinct.iloc[0].score < AMBIGUITY_SCORE:
             other = distinct.iloc[0]
             raise ParameterError(
@@ -704,7 +711,7 @@ def track_shaft_angle(
     shaft = mesh_hz / teeth
     bw = shaft if bandwidth_hz is None else check_range("bandwidth_hz", bandwidth_hz, 0.0, mesh_hz)
     n = x.size
-    spec = np.fft.rfft(x - x.mean())
+    spec = sfft.rfft(x - x.mean())
     f = np.fft.rfftfreq(n, 1 / fs)
     band = np.abs(f - centre) <= bw / 2
     if band.sum() < 1:
@@ -719,7 +726,7 @@ def track_shaft_angle(
         raise ParameterError("bandwidth_hz", bw, f"a band wider than the resolution {fs / n:g} Hz")
     full = np.zeros(n, dtype=complex)
     full[: f.size][band] = 2 * spec[band]
-    z = np.fft.ifft(full)
+    z = sfft.ifft(full)
     phase = np.unwrap(np.angle(z))
     angle = np.maximum.accumulate(phase / (teeth * harmonic))
     trim = int(round(fs / shaft))
