@@ -71,7 +71,9 @@ def main() -> int:
     except (AttributeError, OSError):
         pass
     x = gv.signal.synthetic_gear_signal(fs=FS, duration=DURATION, teeth=TEETH, shaft_hz=SHAFT_HZ)
-    t_full, res = timed(lambda: gv.analyze_signal(x, FS, teeth=TEETH, shaft_hz=SHAFT_HZ))
+    t_full, res = timed(
+        lambda: gv.analyze_signal(x, FS, teeth=TEETH, shaft_hz=SHAFT_HZ, track_speed=False)
+    )
     t_track, res_tr = timed(lambda: gv.analyze_signal(x, FS, teeth=TEETH))
     t_cubic, _ = timed(lambda: gv.time_synchronous_average(x, FS, shaft_hz=SHAFT_HZ))
     # like with like against the linear baseline: linear, without the band-limited upsampling

@@ -41,7 +41,7 @@ def test_missing_optional_dependency_names_the_extra(tmp_path, cli, monkeypatch)
 COMMAND_INTERNALS = [
     (("stiffness", "--no-plot"), "gearvib.stiffness.mesh_stiffness"),
     (("simulate", "--no-plot"), "gearvib.cli.simulate._settings"),
-    (("analyze", "--no-plot"), "gearvib.signal.analysis.analyze_signal"),
+    (("analyze", "--no-plot"), "gearvib.signal.record.analyze_channels"),
 ]
 
 

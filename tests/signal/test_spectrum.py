@@ -83,3 +83,18 @@ def test_envelope_spectrum_finds_modulation():
     assert a[f > 5].max() == pytest.approx(0.5, rel=0.01)
     with pytest.raises(gv.ParameterError, match="band"):
         gv.signal.envelope_spectrum(x, FS)
+
+
+def test_a_decimated_envelope_spectrum_is_the_same_envelope():
+    """The envelope computed at four times the band's width: the same modulation lines."""
+    t = np.arange(int(2 * FS)) / FS
+    fc = 3000.0
+    x = (1 + 0.5 * np.cos(2 * np.pi * 37.0 * t)) * np.cos(2 * np.pi * fc * t)
+    full = gv.signal.envelope_spectrum(x, FS, band=(fc - 200, fc + 200))
+    dec = gv.signal.envelope_spectrum(x, FS, band=(fc - 200, fc + 200), decimate=True)
+    assert dec[0][-1] < full[0][-1] / 5  # a short spectrum, on the same frequency steps
+    assert dec[0][1] == pytest.approx(full[0][1])
+    for f, a in (full, dec):
+        assert a[np.argmin(np.abs(f - 37.0))] == pytest.approx(0.5, rel=0.02)
+    keep = full[0] <= dec[0][-1]
+    np.testing.assert_allclose(np.interp(full[0][keep], *dec), full[1][keep], atol=2e-3)

@@ -16,9 +16,7 @@ from __future__ import annotations
 import contextlib
 import glob
 import math
-import os
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -28,10 +26,6 @@ from ._output import json_text, prepare_folder, status
 
 #: How several FILEs relate.
 FILES_ARE = ("records", "channels", "run")
-#: Samples of each channel scored to choose the reference channel of the speed.
-REFERENCE_SAMPLES = 2**15
-#: Channels analysed at once (threads: the FFTs and the resampling release the GIL).
-WORKERS = max(1, min(4, os.cpu_count() or 1))
 #: Indicators of the table printed for several channels (all are in the JSON and the CSV).
 _TABLE = ("rms", "kurtosis", "FM0", "FM4", "NA4", "NB4", "energy_ratio", "sideband_index")
 
@@ -213,6 +207,8 @@ _FLAGS = {
     "mesh_hz": "--mesh-hz",
     "fmax": "--fmax",
     "mate_teeth": "--mate-teeth",
+    "channels": "--channel",
+    "speed_channel": "--speed-channel",
 }
 
 
@@ -289,65 +285,12 @@ def _records(files, files_are, rate, options, channel) -> list[dict]:
     return records
 
 
-def _channels(sig, channel, tacho) -> list[int]:
-    """Columns to analyse: ``channel`` (a name, a comma list or 'all'), default the first
-    that is not the tacho."""
-    from ..errors import ParameterError
-
-    def index(key: str, flag: str) -> int:
-        try:
-            return sig.index(key)
-        except ParameterError as exc:
-            raise ParameterError(flag, key, exc.allowed) from None
-
-    skip = index(tacho, "--tacho") if tacho is not None else None
-    others = [i for i in range(sig.n_channels) if i != skip]
-    if channel is None or channel.strip().lower() == "all":
-        if not others:
-            raise ParameterError(
-                "--tacho", tacho, "a channel other than the only one of the record (no signal left)"
-            )
-        return others if channel is not None else others[:1]
-    if channel in sig.channels:
-        return [sig.channels.index(channel)]
-    keys = [k.strip() for k in channel.split(",") if k.strip()]
-    picked = [index(k, "--channel") for k in keys]
-    if len(set(picked)) != len(picked):
-        raise ParameterError("--channel", channel, "distinct channels")
-    return picked
-
-
-def _reference(sig, columns, options) -> int:
-    """The column whose mesh stands out most (the best-scored mesh candidate)."""
-    from ..errors import GearvibError
-    from ..signal.speed import mesh_candidates
-
-    if len(columns) == 1:
-        return columns[0]
-    hint = options["hint"]
-    if hint is None and options["nominal"] is not None:
-        hint = options["teeth"] * options["nominal"]
-    # scored on the first REFERENCE_SAMPLES of each channel: enough to rank them
-    n = min(sig.n_samples, REFERENCE_SAMPLES)
-    best, best_score = columns[0], -math.inf
-    for c in columns:
-        try:
-            table = mesh_candidates(sig.data[:n, c], sig.fs, teeth=options["teeth"], hint_hz=hint)
-        except GearvibError:
-            continue
-        if not table.empty and table.score.iloc[0] > best_score:
-            best, best_score = c, float(table.score.iloc[0])
-    return best
-
-
 def _analyze_record(record, options, channel, speed_channel, history, run):
-    """Analyse the chosen channels of one record; return (summary, result) pairs and the
-    speed warnings."""
-    import dataclasses
-
-    from ..errors import GearvibError, ParameterError
-    from ..signal.analysis import SpeedWarning, analyze_signal, synthetic_gear_signal
-    from ..signal.speed import estimate_shaft_speed
+    """Analyse the chosen channels of one record (:func:`gearvib.signal.analyze_channels`);
+    return (summary, result) pairs and the speed warnings."""
+    from ..io import Signal
+    from ..signal.analysis import SpeedWarning, synthetic_gear_signal
+    from ..signal.record import analyze_channels
 
     sig = record["signal"]
     teeth = options["teeth"]
@@ -356,73 +299,39 @@ def _analyze_record(record, options, channel, speed_channel, history, run):
         teeth = 23 if teeth is None else teeth
         rate = 51200.0
         x = synthetic_gear_signal(fs=rate, duration=2.0, teeth=teeth, shaft_hz=30.0)
-        from ..io import Signal
-
         sig = Signal(x, rate, ("synthetic",), metadata={"fs_origin": "synthetic"})
         nominal = 30.0 if nominal is None else nominal
-        columns = [0]
-        source = "synthetic (23 teeth, 30 Hz, fault 0.3)"
+        source = ""
     else:
-        columns = _channels(sig, channel, options["tacho"])
         source = ", ".join(str(p) for p in record["paths"])
-    tach = None if options["tacho"] is None else sig.channel(options["tacho"])
-    est = None
-    if tach is None:
-        if speed_channel is not None:
-            try:
-                ref = sig.index(speed_channel)
-            except ParameterError as exc:
-                raise ParameterError("--speed-channel", speed_channel, exc.allowed) from None
-        else:
-            ref = _reference(sig, columns, options)
-        try:
-            est = estimate_shaft_speed(
-                sig.data[:, ref], sig.fs, teeth=teeth, shaft_hz=nominal, mesh_hz=options["hint"]
-            )
-            est = dataclasses.replace(est, reference=sig.channels[ref])
-        except GearvibError:
-            if not options["fixed"]:
-                raise
-    done, notes = [], []
-    several = len(columns) > 1
-
-    def one(c: int):
-        past_r, past_e = history.get(sig.channels[c], ([], [])) if run else ([], [])
-        return analyze_signal(
-            sig.data[:, c],
-            sig.fs,
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SpeedWarning)  # printed by the command, once
+        done = analyze_channels(
+            sig,
             teeth=teeth,
+            channels=channel,
             shaft_hz=nominal,
-            tacho=tach,
+            track_speed=False if options["fixed"] else None,
+            speed_channel=speed_channel,
+            mesh_hz=options["hint"],
+            tacho=options["tacho"],
             pulses_per_rev=options["pulses_per_rev"],
             points_per_rev=options["points_per_rev"],
-            residual_variances=past_r,
-            envelope_variances=past_e,
-            track_speed=False if options["fixed"] else None,
-            speed=est,
-            mesh_hz=options["hint"],
+            earlier=history if run else None,
         )
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", SpeedWarning)
-        if len(columns) > 1 and WORKERS > 1:
-            with ThreadPoolExecutor(min(WORKERS, len(columns))) as pool:
-                results = list(pool.map(one, columns))
-        else:
-            results = [one(c) for c in columns]
-    for c, result in zip(columns, results, strict=True):
-        name = sig.channels[c]
+    pairs = []
+    several = len(done) > 1
+    for name, result in done.results.items():
         past_r, past_e = history.setdefault(name, ([], [])) if run else ([], [])
-        notes.extend(n for n in result.warnings if n not in notes)
         position = len(past_r)
         if run:
             vr, ve = result.run_variances()
             past_r.append(vr)
             past_e.append(ve)
-        unit = sig.units[c] or None
+        unit = sig.units[sig.index(name)] or None
         stem = record["label"] + (f"_{_safe(name)}" if several else "")
-        done.append((_summary(record, source, name, unit, stem, position, result), result))
-    return done, [f"{record['label']}: {n}" for n in notes]
+        pairs.append((_summary(record, source, name, unit, stem, position, result), result))
+    return pairs, [f"{record['label']}: {n}" for n in done.warnings]
 
 
 def _safe(name: str) -> str:

@@ -193,7 +193,8 @@ class GearAnalysis:
     orders, order_spectrum : ndarray
         Exact order spectrum of the TSA.
     envelope_frequency, envelope_spectrum : ndarray
-        Envelope spectrum of the band ``f_m +- f_m / 2`` [Hz].
+        Envelope spectrum of the band ``f_m +- f_m / 2`` [Hz], up to twice the band's width
+        (:func:`gearvib.signal.envelope_spectrum` with ``decimate=True``).
     sidebands : pandas.DataFrame
         Sideband table of the TSA, dB re each mesh harmonic.
     indicators : dict
@@ -411,7 +412,8 @@ def analyze_signal(
     )
     f, a = amplitude_spectrum(x, fs)
     mesh = teeth * tsa.shaft_hz
-    fe, ae = envelope_spectrum(x, fs, band=(max(mesh / 2, 0.0), min(1.5 * mesh, fs / 2)))
+    band = (max(mesh / 2, 0.0), min(1.5 * mesh, fs / 2))
+    fe, ae = envelope_spectrum(x, fs, band=band, decimate=True)
     orders, oa = order_amplitudes(tsa)
     table = tsa_sideband_table(tsa, teeth, harmonics=table_harmonics, sidebands=table_sidebands)
     return GearAnalysis(

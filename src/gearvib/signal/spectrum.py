@@ -232,6 +232,7 @@ def envelope_spectrum(
     center_hz: float | None = None,
     bandwidth_hz: float | None = None,
     window: str = "hann",
+    decimate: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Amplitude spectrum of the envelope of a band around a mesh harmonic [1]_.
 
@@ -252,6 +253,12 @@ def envelope_spectrum(
         Full width of the band about ``center_hz`` [Hz].
     window : str
         Window name for the envelope's spectrum (see :func:`amplitude_spectrum`).
+    decimate : bool
+        Compute the envelope at a reduced rate: the band's bins, shifted to zero frequency,
+        inverse-transformed at four times the band's width (the modulus of an analytic
+        signal does not change with a frequency shift, and the shorter transform samples the
+        same envelope exactly); the spectrum then reaches twice the band's width, where the
+        envelope's content is, at a fraction of the cost for a long record.
 
     Returns
     -------
@@ -267,8 +274,21 @@ def envelope_spectrum(
         c = check_range("center_hz", center_hz, 0.0, fs / 2, unit="Hz")
         bw = check_range("bandwidth_hz", bandwidth_hz, 0.0, fs, unit="Hz")
         band = (max(c - bw / 2, 0.0), min(c + bw / 2, fs / 2))
-    env = band_envelope(x, fs, band)
-    return amplitude_spectrum(env, fs, window=window, detrend=True)
+    if not decimate:
+        env = band_envelope(x, fs, band)
+        return amplitude_spectrum(env, fs, window=window, detrend=True)
+    x = as_signal(x)
+    lo = check_range("band[0]", band[0], 0.0, fs / 2, low_inclusive=True, unit="Hz")
+    hi = check_range("band[1]", band[1], lo, fs / 2, high_inclusive=True, unit="Hz")
+    n = x.size
+    idx = np.flatnonzero((np.fft.rfftfreq(n, 1 / fs) >= lo) & (np.fft.rfftfreq(n, 1 / fs) <= hi))
+    if idx.size == 0:
+        raise ParameterError("band", band, f"a band wider than the resolution {fs / n:g} Hz")
+    m = min(sfft.next_fast_len(max(4 * idx.size, 64)), n)
+    shifted = np.zeros(m, dtype=complex)
+    shifted[: idx.size] = 2 * sfft.rfft(x)[idx]
+    env = np.abs(sfft.ifft(shifted)) * (m / n)
+    return amplitude_spectrum(env, fs * m / n, window=window, detrend=True)
 
 
 def sideband_table(
