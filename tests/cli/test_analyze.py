@@ -335,3 +335,39 @@ def test_the_table_of_several_channels_and_its_csv(cli, tmp_path):
     assert code == 2 and "--fixed-speed" in err and "--shaft-hz" in err
     code, _, err = cli("analyze", str(path), "--teeth", "23", "--files-are", "x", "--no-plot")
     assert code == 2 and "--files-are = 'x'" in err
+
+
+def test_a_glob_as_a_run_and_flags_checked_up_front(cli, tmp_path):
+    fs = 25600.0
+    for i, fault in enumerate((0.0, 0.3)):
+        x = gv.signal.synthetic_gear_signal(fs=fs, duration=1.0, fault=fault, seed=i)
+        gv.io.write_csv(tmp_path / f"r{i}.csv", gv.Signal(x, fs, ("acc",)))
+    pattern = str(tmp_path / "r*.csv")
+    code, out, err = cli(
+        "analyze", pattern, "--teeth", "23", "--files-are", "run", "--json", "--no-plot"
+    )
+    assert code == 0, err
+    rows = json.loads(out)
+    assert [r["record"] for r in rows] == ["r0", "r1"]
+    assert [r["run_position"] for r in rows] == [0, 1]
+    for args, flag in (
+        (["--mate-teeth", "0"], "--mate-teeth = 0"),
+        (["--fmax", "-3"], "--fmax"),
+        (["--shaft-hz", "abc"], "--shaft-hz"),
+        (["--fs", "0"], "--fs"),
+    ):
+        code, _, err = cli("analyze", pattern, "--teeth", "23", *args, "--no-plot")
+        assert code == 2 and flag in err and err.count("\n") == 1, (args, err)
+
+
+def test_the_tacho_is_not_analysed_as_vibration(cli, rig_file):
+    code, _, err = cli(
+        "analyze", str(rig_file), "--teeth", "23", "--tacho", "tach", "--channel", "acc,tach",
+        "--no-plot",
+    )  # fmt: skip
+    assert code == 2 and "--channel" in err and "tacho" in err
+    code, _, err = cli(
+        "analyze", str(rig_file), "--teeth", "23", "--tacho", "tach", "--mesh-hz", "690",
+        "--no-plot",
+    )  # fmt: skip
+    assert code == 2 and "--mesh-hz" in err

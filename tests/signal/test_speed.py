@@ -69,9 +69,13 @@ def test_a_shaft_hint_finds_the_line_in_its_band():
 
 
 def test_two_explanations_of_equal_weight_are_an_error():
-    """Two unrelated gear meshes of equal strength: which is the one of ``teeth``?"""
+    """Two unrelated gear meshes of equal strength, each with the first sidebands of a shaft
+    that would carry 23 teeth: which is the one of ``teeth``?"""
     t = np.arange(int(4 * FS)) / FS
-    x = np.cos(2 * np.pi * 700.0 * t) + np.cos(2 * np.pi * 1130.0 * t)
+    x = sum(
+        np.cos(2 * np.pi * f * t) * (1 + 0.3 * np.cos(2 * np.pi * f / Z * t))
+        for f in (700.0, 1130.0)
+    )
     x += 0.01 * np.random.default_rng(1).normal(size=t.size)
     with pytest.raises(gv.ParameterError, match="mesh_hz.*explain the spectrum about equally"):
         gv.signal.estimate_mesh_frequency(x, FS, teeth=Z)
@@ -187,3 +191,16 @@ def test_spectrum_figures_reach_the_strongest_line(housing_response):
     fig = result.plot("spectrum", fmax=2000.0, mate_teeth=84)
     assert fig.axes[0].get_xlim()[1] <= 2100.0
     assert "mating gear" in fig.axes[2].get_title()
+
+
+@pytest.mark.parametrize("fs", [10_000.0, 20_000.0, 25_600.0, 51_200.0])
+@pytest.mark.parametrize("duration", [1.0, 2.0, 10.0])
+@pytest.mark.parametrize("fault", [0.0, 0.3])
+def test_healthy_and_faulty_synthetic_signals_without_a_hint(fs, duration, fault):
+    """Few sidebands (a healthy gear): a multiple of the mesh, with fewer harmonics and so
+    fewer empty sideband slots, once won (60 Hz reported for a 30 Hz shaft)."""
+    x = gv.signal.synthetic_gear_signal(
+        fs=fs, duration=duration, teeth=23, shaft_hz=30.0, fault=fault
+    )
+    est = gv.signal.estimate_shaft_speed(x, fs, teeth=23)
+    assert est.shaft_hz == pytest.approx(30.0, rel=1e-3)

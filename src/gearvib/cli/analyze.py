@@ -38,8 +38,9 @@ def analyze(
     files: Annotated[
         list[Path] | None,
         typer.Argument(
-            help="CSV(.gz), MAT, WAV, TDMS, UFF or NetCDF file(s), or a quoted glob (one "
-            "record, a channel per file); none: a synthetic signal."
+            help="CSV(.gz), MAT, WAV, TDMS, UFF or NetCDF file(s), or a quoted glob (alone: one "
+            "record, a channel per file; with --files-are run: the run, in name order); none: a "
+            "synthetic signal."
         ),
     ] = None,
     teeth: Annotated[
@@ -123,13 +124,24 @@ def analyze(
     with the nominal one and warns when they disagree. Without FILE, analyses a built-in
     synthetic 23-tooth signal at 30 Hz.
     """
-    from ..errors import ParameterError
+    from ..errors import ParameterError, check_integer, check_range
     from ..units import parse_quantity
 
-    rate0 = None if fs is None else parse_quantity(fs, "frequency", "fs")
-    nominal = None if shaft_hz is None else _speed(shaft_hz)
+    with _as_flags():
+        rate0 = (
+            None if fs is None else check_range("fs", parse_quantity(fs, "frequency", "fs"), 0.0)
+        )
+        nominal = None if shaft_hz is None else _speed(shaft_hz)
     hint = None if mesh_hz is None else parse_quantity(mesh_hz, "frequency", "--mesh-hz")
     top = None if fmax is None else parse_quantity(fmax, "frequency", "--fmax")
+    if top is not None:
+        check_range("--fmax", top, 0.0)
+    if mate_teeth is not None:
+        check_integer("--mate-teeth", mate_teeth, 1)
+    if hint is not None and tacho is not None:
+        raise ParameterError(
+            "--mesh-hz", mesh_hz, "no hint with --tacho (the tacho gives the speed)"
+        )
     if tacho is not None and shaft_hz is not None:
         raise ParameterError("--tacho/--shaft-hz", "both", "one speed source")
     if fixed_speed and nominal is None:
@@ -264,7 +276,12 @@ def _records(files, files_are, rate, options, channel) -> list[dict]:
     groups: list[list[Path]] = []
     for f in files:
         found = _expand(f)
-        groups.append([f] if found is None else found)
+        if found is None:
+            groups.append([f])
+        elif (files_are == "records" and len(files) == 1) or files_are == "channels":
+            groups.append(found)  # a quoted glob alone: the channels of one record
+        else:
+            groups.extend([p] for p in found)  # records, or a run in time order
     if files_are == "channels":
         groups = [[p for g in groups for p in g]]
     records = []
@@ -443,6 +460,10 @@ def _speed_line(summary: dict, result) -> str:
             f"revolutions {sp['revolution_hz_min']:.6g} .. {sp['revolution_hz_max']:.6g} "
             f"{unit} (spread {sp['spread']:.2%})"
         )
+    coherence = sp.get("mesh_coherence") or []
+    if coherence:
+        shown = ", ".join(f"{c:.3f}" for c in coherence)
+        parts.append(f"mesh harmonics kept by the average (phase coherence) {shown}")
     kept = sp.get("fixed_speed_retention")
     if kept is not None and math.isfinite(kept):
         parts.append(f"a fixed-speed average would keep {kept:.0%} of the mesh")

@@ -243,7 +243,8 @@ def _spectra(result: Any, axes: Any, u: str, style: _Style) -> None:
         _label(ax, pos, peak, "f_m" if n == 0 else f"{n:+d} f_r", color)
     if style.mate_teeth is not None:  # the mating gear's shaft: f_m + n f_m / mate_teeth
         f2 = fm / style.mate_teeth
-        for n in range(-int(half // f2), int(half // f2) + 1):
+        reach = min(n_side, int(half // f2))  # as many families as the pinion's
+        for n in range(-reach, reach + 1):
             if n:
                 pos = fm + n * f2
                 sel = np.abs(f - pos) <= max(1.5 * df, 0.02 * f2)

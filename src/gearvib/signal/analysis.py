@@ -323,8 +323,9 @@ def analyze_signal(
         Nominal shaft speed [Hz]: without a tacho, a starting point around which the speed is
         tracked from the mesh phase (``track_speed=False`` averages at it as a constant).
     pulse_times, tacho, pulses_per_rev, points_per_rev
-        Speed source and resampling, as :func:`gearvib.signal.time_synchronous_average`; with
-        none of ``shaft_hz``, ``pulse_times``, ``tacho`` the speed is tracked from the mesh.
+        Speed source and resampling, as :func:`gearvib.signal.time_synchronous_average`;
+        without ``pulse_times`` and ``tacho`` the speed is tracked from the mesh (around
+        ``shaft_hz`` when it is given, unless ``track_speed=False``).
     shaft_harmonics, sidebands, residual_variances, envelope_variances, baseline_variance
         As :func:`gearvib.signal.indicators_from_tsa`.
     table_harmonics : int

@@ -91,6 +91,8 @@ def choose_channels(signal: Any, channels: Any = None, *, tacho: str | int | Non
     else:
         keys = list(channels)
     picked = [_index(signal, k, "channels") for k in keys]
+    if skip is not None and skip in picked:
+        raise ParameterError("channels", channels, f"channels other than the tacho ({tacho})")
     if not picked or len(set(picked)) != len(picked):
         raise ParameterError("channels", channels, "one or more distinct channels")
     return picked

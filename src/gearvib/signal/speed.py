@@ -299,8 +299,15 @@ def _score(lines: _Lines, fc: float, teeth: int | None, harmonics: int | None) -
     if teeth is not None:
         fr = fc / teeth
         n = np.array([-3, -2, -1, 1, 2, 3], dtype=float)
-        freqs = (k[present[:3], None] * fc + n[None, :] * fr).ravel()
-        comb = float(_slot_scores(lines.around(freqs, 1)).sum())
+        used = present[:3]
+        freqs = (k[used, None] * fc + n[None, :] * fr).ravel()
+        # empty slots cost as if around three harmonics: a multiple of the mesh, with fewer
+        # harmonics present, pays as much for missing sidebands as the fundamental does
+        slots = _slot_scores(lines.around(freqs, 1))
+        # a multiple of the mesh has fewer harmonics present, so fewer sideband slots: its
+        # empty ones cost as if around three harmonics (a flat extra, not noise scaled up)
+        empty = int(np.sum(slots < 0))
+        comb = float(slots.sum() - LINE_DB * empty * (3 / used.size - 1))
     return family + comb, family, comb, int(present.size)
 
 
