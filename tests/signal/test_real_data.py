@@ -133,7 +133,7 @@ def test_every_channel_of_every_file_gives_the_same_speed():
                 continue
             alone += 1
             assert own == pytest.approx(np.mean(speeds), rel=1e-3), (name, c)
-    assert alone >= 76, refused  # 78 of 80 today; b30hz90's a2 and a4 ask for a hint
+    assert alone >= 78, refused  # 80 of 80 today (an ambiguous channel may ask for a hint)
 
 
 def test_cli_analyses_all_channels_with_one_tracked_speed(cli, tmp_path):
