@@ -122,6 +122,9 @@ def test_missing_sampling_rate_runs_in_cycles_per_sample(cli, tmp_path):
     assert code == 0, err
     assert "fs unknown (cycles per sample)" in out
     assert (tmp_path / "o" / "norate_spectrum.png").is_file()
+    # a nominal speed in cycles per sample that is off: the warning speaks the same unit
+    code, _, err = cli("analyze", str(p), "--teeth", "23", "--shaft-hz", "0.00196", "--no-plot")
+    assert code == 0 and "cycles/sample" in err and " Hz" not in err
     # noise has no mesh line: a clear error, not a guess
     np.savetxt(p, np.random.default_rng(0).normal(size=(4096, 2)), delimiter=",")
     code, _, err = cli("analyze", str(p), "--teeth", "23", "--no-plot")

@@ -348,7 +348,10 @@ def _analyze_record(record, options, channel, speed_channel, history, run):
         unit = sig.units[sig.index(name)] or None
         stem = record["label"] + (f"_{_safe(name)}" if several else "")
         pairs.append((_summary(record, source, name, unit, stem, position, result), result))
-    return pairs, [f"{record['label']}: {n}" for n in done.warnings]
+    notes = list(done.warnings)
+    if not record["known"]:  # the analysis ran at fs = 1: its "Hz" are cycles per sample
+        notes = [n.replace(" Hz", " cycles/sample") for n in notes]
+    return pairs, [f"{record['label']}: {n}" for n in notes]
 
 
 def _safe(name: str) -> str:
