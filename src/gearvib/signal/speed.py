@@ -212,11 +212,19 @@ def _welch_amplitude(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Welch amplitude spectrum: segments of a quarter of the record (a power of two), or
     long enough for ``resolution_hz`` steps, at most the whole record."""
-    n = x.size
-    want = max(n / 4, 256) if resolution_hz is None else max(n / 4, 256, fs / resolution_hz)
-    nperseg = int(min(n, 2 ** math.ceil(math.log2(want))))
+    nperseg = _welch_segment(x.size, fs, resolution_hz)
     f, p = sps.welch(x - x.mean(), fs, nperseg=nperseg)
     return f, np.sqrt(p)
+
+
+def _welch_segment(n: int, fs: float, resolution_hz: float | None) -> int:
+    want = max(n / 4, 256) if resolution_hz is None else max(n / 4, 256, fs / resolution_hz)
+    return int(min(n, 2 ** math.ceil(math.log2(want))))
+
+
+def _welch_step(n: int, fs: float, resolution_hz: float | None) -> float:
+    """The frequency step of :func:`_welch_amplitude` for a record of ``n`` samples."""
+    return fs / _welch_segment(n, fs, resolution_hz)
 
 
 def _peak_near(f: np.ndarray, a: np.ndarray, fc: float, tol: float) -> float:
@@ -525,13 +533,25 @@ def estimate_mesh_frequency(
     shaft order is the mesh, and whether a line is the fundamental or its sub-harmonic, can
     only be told from the sidebands of a known tooth count: give it where it is known.
     """
+    return _mesh_frequency(x, fs, teeth, hint_hz, search_hz, harmonics)[0]
+
+
+def _mesh_frequency(
+    x: Any,
+    fs: float,
+    teeth: int | None,
+    hint_hz: float | None,
+    search_hz: tuple[float, float] | None,
+    harmonics: int | None,
+) -> tuple[float, _Lines | None]:
+    """:func:`estimate_mesh_frequency`, and the line spectrum it scored (None without one)."""
     x = as_signal(x, min_length=16)
     if teeth is None and hint_hz is None:
         fs = check_fs(fs)
         n_harm = 3 if harmonics is None else check_integer("harmonics", harmonics, 1, 20)
         if search_hz is not None:
             search_hz = _band(fs, None, search_hz)
-        return _strongest_series(x, fs, search_hz, n_harm)
+        return _strongest_series(x, fs, search_hz, n_harm), None
     table = mesh_candidates(
         x, fs, teeth=teeth, hint_hz=hint_hz, search_hz=search_hz, harmonics=harmonics
     )
@@ -540,9 +560,8 @@ def estimate_mesh_frequency(
     if table.empty:
         top = band[1] if band is not None else lines.top
         most = int(top / (3 * lines.df))
-        if (
-            lines.top / (3 * lines.df) < 8
-        ):  # no gear of a usual tooth count is resolved: the record is too short
+        # no gear of a usual tooth count is resolved: the record is too short
+        if lines.top / (3 * lines.df) < 8:
             raise ParameterError(
                 "signal",
                 f"{x.size} samples ({x.size / fs:.3g} s)",
@@ -596,7 +615,7 @@ def estimate_mesh_frequency(
     if present.size:
         freqs = np.array([lines.refine(j * fc) for j in present])
         fc = float(freqs.sum() / present.sum())
-    return fc
+    return fc, lines
 
 
 def estimate_mesh_order(
@@ -798,13 +817,17 @@ def estimate_shaft_speed(
                 f"a tooth count whose mesh frequency at {shaft_hz:g} Hz ({hint:.5g} Hz) lies "
                 f"below {TOP:g} fs = {TOP * fs:.5g} Hz: at most {int(TOP * fs / shaft_hz)}",
             )
-    fm = estimate_mesh_frequency(x, fs, teeth=teeth, hint_hz=hint, search_hz=search_hz)
+    fm, scored = _mesh_frequency(x, fs, teeth, hint, search_hz, None)
     if teeth is None:
         teeth = estimate_mesh_order(x, fs, fm, teeth_range=teeth_range)
     if not track:
         return SpeedEstimate(fm / teeth, fm, teeth, "spectrum")
     fr = fm / teeth
-    lines = _Lines(x, fs, fr / 8)
+    # the spectrum at steps of an eighth of the shaft speed: the one just scored when its
+    # steps are those (a hint's band gives them), else computed
+    lines = scored
+    if lines is None or lines.df != _welch_step(x.size, fs, fr / 8):
+        lines = _Lines(x, fs, fr / 8)
     k = np.arange(1, 6)
     k = k[k * fm + fr / 2 < fs / 2]
     levels = np.nan_to_num(lines.around(k * fm, 3), nan=-np.inf)
