@@ -14,6 +14,11 @@ The extended windows (their target: at most 2x the mesh stiffness per revolution
 tooth's mesh stiffness over the revolution and the dynamic mesh built from it, with the nominal
 windows and extended at the tip corners.
 
+The relief in the dynamics (no target; recorded so that a slowdown shows): 0.1 s of the
+reference pair at 1800 rpm and 20 N m simulated plain and with the design relief on both gears
+(the relieved mesh is nonlinear, so it is time-stepped with its gaps instead of the precomputed
+linear steps).
+
 Writes ``benchmarks/results/contact.json`` and the ``contact`` section of
 ``benchmarks/results/README.md``.
 """
@@ -67,6 +72,9 @@ def main() -> int:
 
         return fn
 
+    def sim(**kw):
+        return lambda: gv.simulate(pair, duration=0.1, torque=TORQUE, mesh=ms, **kw)
+
     rows = {
         "mesh_stiffness": lambda: gv.mesh_stiffness(pair, points_per_mesh=64),
         "mesh_stiffness_cold": cold,
@@ -76,6 +84,8 @@ def main() -> int:
         "loaded_te_relief": lambda: gv.loaded_transmission_error(
             ms, TORQUE, pinion_relief=relief, gear_relief=relief
         ),
+        "simulate_plain": sim(),
+        "simulate_relief": sim(pinion_relief=relief, gear_relief=relief),
     }
     for fn in rows.values():
         fn()
@@ -102,6 +112,8 @@ def main() -> int:
     results["dynamic_mesh_extended"]["ratio_to_nominal_windows"] = ext_ratio
     results["dynamic_mesh_extended"]["target_ratio"] = 2.0
     results["dynamic_mesh_extended"]["pass"] = ext_ratio <= 2.0
+    relief_ratio = med(times["simulate_relief"]) / med(times["simulate_plain"])
+    results["simulate_relief"]["ratio_to_plain"] = relief_ratio
     ok = all(results[n]["pass"] for n in ("loaded_te", "loaded_te_relief", "dynamic_mesh_extended"))
     pp = gv.loaded_transmission_error(ms, TORQUE, pinion_relief=relief, gear_relief=relief)
 
@@ -128,6 +140,11 @@ def main() -> int:
         f"{results['dynamic_mesh_extended']['ratio_to_mesh_stiffness']:.2f} | "
         f"{'PASS' if results['dynamic_mesh_extended']['pass'] else 'FAIL'} "
         f"({ext_ratio:.2f}x the nominal windows; <= 2x) |",
+        f"| simulate 0.1 s at 1800 rpm, no relief | {span(times['simulate_plain'])} | "
+        f"{results['simulate_plain']['ratio_to_mesh_stiffness']:.2f} | - |",
+        f"| simulate 0.1 s, design relief on both gears | {span(times['simulate_relief'])} | "
+        f"{results['simulate_relief']['ratio_to_mesh_stiffness']:.2f} | "
+        f"- ({relief_ratio:.2f}x without relief) |",
     ]
     md = f"""## Loaded transmission error (`python benchmarks/bench_contact.py`)
 

@@ -203,7 +203,6 @@ def test_operating_pressure_angle_with_shift():
     [
         (dict(teeth=22.5, module=2e-3), "g.teeth"),
         (dict(teeth=3, module=2e-3), "g.teeth"),
-        (dict(teeth=12, module=2e-3), "g.teeth"),  # undercut
         (dict(teeth=23, module=-1e-3), "g.module"),
         (dict(teeth=23, module=2e-3, pressure_angle=math.radians(50)), "g.pressure_angle"),
         (dict(teeth=23, module=2e-3, face_width=0.0), "g.face_width"),
@@ -219,12 +218,104 @@ def test_bad_gear_parameters_are_named(kwargs, name):
     assert name in str(info.value) and "expected" in str(info.value)
 
 
-def test_undercut_is_refused_but_shift_cures_it():
-    with pytest.raises(gv.ParameterError, match="profile shift of at least"):
-        gv.Gear(14, 2e-3, name="pinion")
-    x_min = 1 - 0.5 * 14 * math.sin(math.radians(20)) ** 2
-    gear = gv.Gear(14, 2e-3, profile_shift=x_min + 0.01, name="pinion")
-    assert gear.form_radius > gear.base_radius
+def rack_envelope_half_angle(gear, radii, n=20000):
+    """The tooth's polar half-angle at ``radii`` [rad] from the rack alone, by brute force.
+
+    Independent of the profile construction: the right side of the rack space (straight flank, tip
+    rounding, tip flat), sampled densely, rolls on the pitch circle; at each radius the tooth ends at
+    the smallest polar angle that any rack point reaches there, over all rolling angles.
+    """
+    m, a0 = gear.module, gear.pressure_angle
+    rp = gear.pitch_radius
+    ha, hf = gear.addendum_coefficient * m, gear.dedendum_coefficient * m
+    rho = gear.tip_radius_coefficient * m
+    y_ref = rp + gear.profile_shift * m  # the rack's reference line
+    y_tip = y_ref - hf
+    c0 = math.pi * m / 4 + y_ref * math.tan(a0)  # flank: X = c0 - Y tan(a0)
+    yc = y_tip + rho
+    xc = (c0 * math.cos(a0) + rho - yc * math.sin(a0)) / math.cos(a0)
+    fx, fy = xc - rho * math.cos(a0), yc - rho * math.sin(a0)
+    flank_y = np.linspace(fy, y_ref + ha, n)
+    arc = np.linspace(math.atan2(fy - yc, fx - xc), -math.pi / 2, n)
+    flat = np.linspace(xc, xc + m, n // 4)
+    px = np.concatenate([c0 - flank_y * math.tan(a0), xc + rho * np.cos(arc), flat])
+    py = np.concatenate([flank_y, yc + rho * np.sin(arc), np.full_like(flat, y_tip)])
+    out = []
+    for r in radii:
+        ok = np.abs(py) <= r * (1 + 1e-12)
+        x_, y_ = px[ok], py[ok]
+        best = np.inf
+        for sign in (1.0, -1.0):
+            u = sign * np.sqrt(
+                np.maximum(r * r - y_ * y_, 0.0)
+            )  # the point's X once the rack has rolled by phi
+            z = (u + 1j * y_) * np.exp(1j * (u - x_) / rp)  # into the gear's frame
+            best = min(best, float(np.arctan2(z.real, z.imag).min()))
+        out.append(best)
+    return np.array(out)
+
+
+@pytest.mark.parametrize(("teeth", "shift"), [(12, 0.0), (8, 0.0), (14, 0.1), (23, 0.0), (40, 0.0)])
+def test_profile_is_the_rack_envelope(teeth, shift):
+    """The tooth thickness from the root to the tip, the form circle and the undercut neck included,
+    against the envelope of rack positions."""
+    gear = gv.Gear(teeth, 2e-3, profile_shift=shift, name="pinion")
+    prof = gear.profile
+    phi = np.linspace(prof.phi_root, prof.phi_form, 13)
+    hf, yf = prof.fillet_point(phi)
+    t = np.linspace(prof.t_form, prof.t_tip, 7)[:-1]
+    hi, yi = prof.involute_point(t)
+    neck = np.argmin(hf)
+    radii = np.concatenate([np.hypot(hf, yf), np.hypot(hi, yi)])
+    ours = np.concatenate([np.arctan2(hf, yf), np.arctan2(hi, yi)])
+    envelope = rack_envelope_half_angle(gear, radii)
+    # chordal thickness error under 0.05 um (the brute force's sampling)
+    np.testing.assert_allclose(2 * radii * (ours - envelope), 0.0, atol=5e-8)
+    if prof.undercut:
+        # the form circle lies above the base circle, the fillet is continuous there, and the
+        # tooth has a neck below it: thinner than at the form circle
+        assert gear.form_radius > gear.base_radius
+        assert hf[-1] == pytest.approx(hi[0], abs=1e-12)
+        assert 0 < neck < len(phi) - 1 and hf[neck] < hf[-1]
+        # above the form circle the trochoid lies outside the tooth, below it inside
+        above = rack_envelope_half_angle(gear, [gear.form_radius * 1.001])[0]
+        r = gear.form_radius * 1.001
+        t_r = gear.roll_parameter(r)
+        assert above == pytest.approx(gear.base_half_angle - (t_r - math.atan(t_r)), abs=1e-7)
+    else:
+        assert np.all(np.diff(hf) < 0)
+
+
+def test_undercut_appears_where_the_rack_reaches_below_the_interference_point():
+    # x_min = hf* - rho* (1 - sin a0) - z sin^2(a0) / 2 (ISO 53 rack: 0.87 - z sin^2(a0) / 2)
+    a0 = math.radians(20)
+    for z in (12, 14, 16, 17, 18, 30):
+        rho = 0.25 / (1 - math.sin(a0))
+        x_min = 1.25 - rho * (1 - math.sin(a0)) - 0.5 * z * math.sin(a0) ** 2
+        below = gv.Gear(z, 2e-3, profile_shift=max(x_min - 0.01, -1.0), name="pinion")
+        above = gv.Gear(z, 2e-3, profile_shift=x_min + 0.01, name="pinion")
+        assert below.profile.undercut == (x_min - 0.01 > -1.0)
+        assert not above.profile.undercut
+        assert above.form_radius > above.base_radius
+
+
+def test_interference_is_refused_with_the_tip_that_causes_it():
+    # A 12-tooth pinion against 40 teeth: the gear's tip passes the pinion's base tangency point.
+    p = gv.Gear(12, 2e-3, name="pinion")
+    with pytest.raises(gv.ParameterError, match="gear.tip_radius") as info:
+        gv.GearPair(p, gv.Gear(40, 2e-3, name="gear"))
+    assert "involute interference" in str(info.value)
+    # a shortened gear addendum cures it; the contact then stays on the pinion's involute
+    g = gv.Gear(40, 2e-3, addendum_coefficient=0.6, tip_radius_coefficient=0.38, name="gear")
+    pair = gv.GearPair(p, g)
+    assert pair.pinion_radius(pair.s_start) >= p.form_radius
+    # at 0.75 the tip stays ahead of the tangency point but reaches the undercut fillet
+    with pytest.raises(gv.ParameterError, match="pinion.form_radius"):
+        gv.GearPair(p, gv.Gear(40, 2e-3, addendum_coefficient=0.75, name="gear"))
+    # a 14/14 pair: the tip stays ahead of the tangency point but reaches the undercut fillet
+    z14 = gv.Gear(14, 2e-3, name="pinion")
+    with pytest.raises(gv.ParameterError, match="pinion.form_radius"):
+        gv.GearPair(z14, gv.Gear(14, 2e-3, name="gear"))
 
 
 def test_pair_errors():

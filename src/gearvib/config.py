@@ -142,6 +142,9 @@ class SimulationConfig(_Strict):
     speed_fluctuation: Number | None = None  # RMS relative: "1%" or 0.01
     load_fluctuation: Number | None = None
     fluctuation_band: Number = "2Hz"
+    # tooth contact (gearvib.TipRelief; DynamicParameters.extended_contact)
+    tip_relief: str | None = None  # "design", "5um", "3um:parabolic" on both gears
+    contact_windows: str = "auto"  # auto, extended or nominal
 
     @model_validator(mode="before")
     @classmethod

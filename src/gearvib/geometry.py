@@ -19,7 +19,9 @@ The tooth profile is the envelope of a standard basic rack (ISO 53 proportions b
 involute from the form circle up to the tip, and below it the trochoidal fillet cut by the rack's tip
 rounding, down to the root circle. Both root cases are handled by the same construction: a root
 circle inside the base circle (few teeth, such as the reference 23-tooth pinion) and one outside it
-(the 84-tooth gear). Undercut teeth are refused with an error that suggests a profile shift.
+(the 84-tooth gear). On undercut teeth (few teeth, little shift) the trochoid cut by the rack's tip
+crosses the involute above the base circle: the profile follows the trochoid up to that crossing,
+the form circle, and the involute above it.
 
 References
 ----------
@@ -178,10 +180,68 @@ class ToothProfile:
         return -x_c / rp
 
     @cached_property
-    def phi_form(self) -> float:
-        """Rolling angle at which the rack flank starts to generate the involute [rad]."""
+    def undercut(self) -> bool:
+        """Whether the rack's tip cuts into the involute (the trochoid crosses it above the base
+        circle).
+
+        The rack flank generates the involute down to ``(hf* - x) m - rho (1 - sin a0)`` below the
+        rolling line; below the interference point, ``r_p sin^2 a0`` below it, the tip rounding
+        sweeps through the involute.
+        """
+        g = self.gear
+        a0 = g.pressure_angle
+        rho = g.tip_radius_coefficient * g.module
+        depth = (g.dedendum_coefficient - g.profile_shift) * g.module - rho * (1 - math.sin(a0))
+        return depth > g.pitch_radius * math.sin(a0) ** 2 * (1 + 1e-9)
+
+    @cached_property
+    def _phi_tangent(self) -> float:
+        # where the rack's tip rounding meets its straight flank
         _, depth_c, x_c, rp = self._rack
         return -(x_c + depth_c / math.tan(self.gear.pressure_angle)) / rp
+
+    def _fillet_minus_involute(self, phi: float) -> float:
+        # polar half-angle of the fillet point minus that of the involute at the same radius
+        h, y = self.fillet_point(phi)
+        r = math.hypot(h, y)
+        t = math.sqrt(max((r / self.gear.base_radius) ** 2 - 1.0, 0.0))
+        return math.atan2(h, y) - (self.gear.base_half_angle - (t - math.atan(t)))
+
+    @cached_property
+    def phi_form(self) -> float:
+        """Rolling angle at the top of the fillet, where the involute starts [rad].
+
+        Without undercut, where the rack's straight flank starts to generate the involute (the
+        fillet meets it tangentially). With undercut, where the trochoid cut by the rack's tip
+        crosses the involute: the generated tooth is the narrower of the two curves at each radius,
+        the trochoid below the crossing and the involute above it.
+        """
+        phi_t = self._phi_tangent
+        if not self.undercut:
+            return phi_t
+        from scipy.optimize import brentq
+
+        rb, g = self.gear.base_radius, self.gear
+        # the fillet's radius grows from the root (phi_root) to the tangent point (phi_t)
+        lo = self.phi_root
+        if self.gear.root_radius < rb:
+            lo = brentq(
+                lambda p: math.hypot(*self.fillet_point(p)) - rb, phi_t, self.phi_root, xtol=1e-15
+            )
+        f_lo, f_hi = self._fillet_minus_involute(lo), self._fillet_minus_involute(phi_t)
+        if not (f_lo < 0.0 < f_hi):
+            x_min = (
+                g.dedendum_coefficient
+                - g.tip_radius_coefficient * (1 - math.sin(g.pressure_angle))
+                - 0.5 * g.teeth * math.sin(g.pressure_angle) ** 2
+            )
+            raise ParameterError(
+                f"{g.name}.teeth",
+                g.teeth,
+                f"a tooth count whose undercut leaves an involute for x = {g.profile_shift:g} "
+                f"(use a profile shift of at least {x_min:.3f} to avoid undercut)",
+            )
+        return float(brentq(self._fillet_minus_involute, phi_t, lo, xtol=1e-15, rtol=1e-15))
 
     @cached_property
     def form_radius(self) -> float:
@@ -473,7 +533,7 @@ class Gear:
             check_range(f"{p}.mass", self.mass, 0.0, 1e6, unit="kg")
         if self.inertia is not None:
             check_range(f"{p}.inertia", self.inertia, 0.0, 1e6, unit="kg m^2")
-        self._check_undercut()
+        _ = self.profile.phi_form  # undercut teeth: the involute must survive the trochoid
         tip = 2 * self.tip_half_thickness
         if tip < MIN_TIP_THICKNESS * self.module:
             raise ParameterError(
@@ -482,29 +542,6 @@ class Gear:
                 f"at least {MIN_TIP_THICKNESS:g} m = {MIN_TIP_THICKNESS * self.module * 1e3:g} mm "
                 f"(lower addendum_coefficient = {self.addendum_coefficient:g} or "
                 f"profile_shift = {self.profile_shift:g})",
-            )
-
-    def _check_undercut(self) -> None:
-        # The rack flank generates the involute down to depth (hf* - x) m - rho (1 - sin a0) below
-        # the rolling line; below the interference point (r_p sin^2 a0) the tip cuts into the
-        # involute: undercut.
-        a0 = self.pressure_angle
-        rho = self.tip_radius_coefficient * self.module
-        depth = (self.dedendum_coefficient - self.profile_shift) * self.module - rho * (
-            1 - math.sin(a0)
-        )
-        limit = self.pitch_radius * math.sin(a0) ** 2
-        if depth > limit * (1 + 1e-9):
-            x_min = (
-                self.dedendum_coefficient
-                - self.tip_radius_coefficient * (1 - math.sin(a0))
-                - 0.5 * self.teeth * math.sin(a0) ** 2
-            )
-            raise ParameterError(
-                f"{self.name}.teeth",
-                self.teeth,
-                f"a tooth count without undercut for x = {self.profile_shift:g}; "
-                f"use a profile shift of at least {x_min:.3f} (undercut teeth are not modelled)",
             )
 
     # -- radii -------------------------------------------------------------------------------
@@ -707,6 +744,19 @@ class GearPair:
                 "a value >= 1 for continuous contact (more teeth, larger addenda or a smaller "
                 "centre distance)",
             )
+        for gear_, mate, past in (
+            (p, g, -self.s_start),
+            (g, p, self.s_end - self.line_of_action_length),
+        ):
+            if past > 1e-9 * self.base_pitch:
+                raise ParameterError(
+                    f"{mate.name}.tip_radius",
+                    round(mate.tip_radius * 1e3, 4),
+                    f"a tip circle that meets the line of action before the {gear_.name}'s "
+                    f"base-circle tangency point (it passes it by {past * 1e3:.4f} mm: involute "
+                    f"interference; shift the {gear_.name}'s profile or shorten the "
+                    f"{mate.name}'s addendum)",
+                )
         for gear_, r_low in (
             (p, self.pinion_radius(self.s_start)),
             (g, self.gear_radius(self.s_end)),
@@ -726,6 +776,14 @@ class GearPair:
         inv_w = involute(a0) + 2 * math.tan(a0) * (p.profile_shift + g.profile_shift) / (
             p.teeth + g.teeth
         )
+        if not inv_w > 0:
+            lowest = -involute(a0) * (p.teeth + g.teeth) / (2 * math.tan(a0))
+            raise ParameterError(
+                "gear.profile_shift",
+                g.profile_shift,
+                f"a shift sum above {lowest:.4f} for {p.teeth}/{g.teeth} teeth (the pinion's "
+                f"is {p.profile_shift:g}): no working pressure angle below it",
+            )
         aw = inverse_involute(float(inv_w))
         return (p.base_radius + g.base_radius) / math.cos(aw)
 

@@ -78,6 +78,10 @@ def test_config_simulation_section(tmp_path, cli):
         (["--oversample", "3"], "oversample"),
         (["--oversample", "abc"], "--oversample = 'abc'"),
         (["--backlash", "-1um"], "--backlash"),
+        (["--tip-relief", "5xx"], "--tip-relief = '5xx'"),
+        (["--tip-relief", "2mm"], "--tip-relief = '2mm'"),
+        (["--contact-windows", "wide"], "--contact-windows = 'wide'"),
+        (["--contact-windows", "extended"], "--contact-windows"),  # needs a backlash
     ],
 )
 def test_bad_input_fails_with_one_line(tmp_path, cli, args, word):
@@ -123,6 +127,8 @@ def test_a_bare_speed_is_rpm(cli, tmp_path):
         ("housing = {mass = 5, colour = 1}", "c.toml: simulation.housing.colour = 1"),
         ('support_damping = "abc"', "c.toml: simulation.support_damping = 'abc'"),
         ("oversample = 5", "c.toml: simulation.oversample = 5"),
+        ('tip_relief = "5um:cubic"', "c.toml: simulation.tip_relief = '5um:cubic'"),
+        ('contact_windows = "all"', "c.toml: simulation.contact_windows = 'all'"),
     ],
 )
 def test_bad_config_values_name_the_file_and_key(tmp_path, cli, table, word):
@@ -205,3 +211,29 @@ def test_the_help_examples_run_at_the_default_load(cli, tmp_path, fault):
     assert code == 0, err
     summary = json.loads(out)
     assert math.isfinite(summary["rms"]) and summary["rms"] > 0
+
+
+def test_a_design_tip_relief_calms_the_mesh_force(cli, tmp_path):
+    """``--tip-relief design`` sizes the relief for the simulated torque: the mesh force's
+    fluctuation at 1800 rpm falls to a fifth or less of the unrelieved pair's."""
+    runs = {}
+    for name, extra in (("plain", []), ("design", ["--tip-relief", "design"])):
+        out_dir = tmp_path / name
+        code, out, err = cli(
+            "simulate", "--duration", "0.2", "--channel", "mesh_force", "--no-plot", "--json",
+            "-o", out_dir, *extra,
+        )  # fmt: skip
+        assert code == 0, err
+        runs[name] = json.loads(out)
+    # the mean is the torque's whatever the relief: compare the fluctuation (rms of the
+    # deviation, from rms and mean of the same record)
+    ds = {n: xr.open_dataset(tmp_path / n / "response.nc") for n in runs}
+    std = {n: float(d["mesh_force"].std()) for n, d in ds.items()}
+    for d in ds.values():
+        d.close()
+    assert std["design"] < 0.2 * std["plain"]
+    code, out, err = cli(
+        "simulate", "--duration", "0.1", "--contact-windows", "extended", "--backlash", "50um",
+        "--no-plot", "--json", "-o", tmp_path / "ext",
+    )  # fmt: skip
+    assert code == 0, err

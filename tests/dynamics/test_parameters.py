@@ -58,7 +58,7 @@ def test_transmission_error_value_and_rate():
         *[np.zeros(1)] * 9, 0.0, 0.0, 0.0, 0.0, kn.LINEAR,
         kn.MeshArgs(
             np.zeros((1, 2)), 1, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0,
-            0.0, np.zeros(2), np.zeros(2), np.zeros(1), np.zeros(1),
+            0.0, np.zeros(2), np.zeros(2), np.zeros(1), np.zeros(1), np.zeros(8),
         ),
         amp, order, phase, float(z1), omega, np.zeros(1), np.zeros(1), False,
     )  # fmt: skip

@@ -253,3 +253,42 @@ def test_extended_contact_follows_the_quasi_static_loaded_te_of_healthy_gears(pa
     assert np.median(r.mesh_deflection) == pytest.approx(np.median(lte.te), rel=0.01)
     with pytest.raises(gv.ParameterError, match="extended_contact"):
         gv.DynamicParameters(extended_contact=True)  # needs a backlash
+
+
+def test_tip_relief_follows_the_loaded_te_and_calms_the_mesh(pair, healthy):
+    """Tip relief in the dynamics: at 60 rpm the mesh deflection follows the quasi-static loaded
+    TE of :func:`gearvib.loaded_transmission_error` with the same reliefs (to 0.05 um rms, below
+    the mesh modes: low-passed at 300 Hz); a relief sized for the load flattens it to a quarter
+    of the unrelieved pair's; at 1800 rpm it lowers the dynamic mesh force's fluctuation to a
+    fifth, with the same mean. A parabolic relief larger than the design's runs too."""
+    from scipy.signal import butter, sosfiltfilt
+
+    torque, fs = 20.0, 20000.0
+    design = gv.TipRelief.design(healthy, torque)
+    sos = butter(6, 300.0, fs=fs, output="sos")
+    core = slice(2000, -2000)
+    kw = dict(mesh=healthy, torque=torque, speed_rpm=60.0, duration=1.0, fs=fs)
+    plain = sosfiltfilt(sos, simulate(pair, **kw).mesh_deflection)
+    for relief in (design, gv.TipRelief(2 * design.amount)):
+        lte = gv.loaded_transmission_error(
+            healthy, torque, pinion_relief=relief, gear_relief=relief
+        )
+        r = simulate(pair, pinion_relief=relief, gear_relief=relief, **kw)
+        d = sosfiltfilt(sos, r.mesh_deflection)
+        theta = np.mod(r.pinion_angle(), 2 * np.pi)
+        ref = sosfiltfilt(sos, np.interp(theta, lte.angle, lte.te, period=2 * np.pi))
+        assert np.sqrt(np.mean((d - ref)[core] ** 2)) < 0.05e-6
+        if relief is design:
+            assert np.ptp(d[core]) < 0.25 * np.ptp(plain[core])
+        else:  # an over-relieved pair: the TE rises again, as the loaded TE's
+            assert np.ptp(d[core]) == pytest.approx(lte.peak_to_peak, rel=0.1)
+    fast = dict(mesh=healthy, torque=torque, duration=0.2)
+    base = simulate(pair, **fast)
+    relieved = simulate(pair, pinion_relief=design, gear_relief=design, **fast)
+    assert relieved.mesh_force.std() < 0.2 * base.mesh_force.std()
+    assert relieved.mesh_force.mean() == pytest.approx(base.mesh_force.mean(), rel=5e-3)
+    big = gv.TipRelief(5e-6, shape="parabolic")
+    r = simulate(pair, pinion_relief=big, gear_relief=big, **fast)
+    assert np.all(np.isfinite(r.dte)) and not r.contact_loss.any()
+    with pytest.raises(gv.ParameterError, match="pinion_relief"):
+        gv.DynamicParameters(pinion_relief="5um")

@@ -100,8 +100,13 @@ def test_the_study_objective_is_the_sum_of_absolute_differences(supports_model):
         for fit, meas in zip(r.fitted, r.measured, strict=True)
     )
     assert r.fit["objective"]["value"] == pytest.approx(total, rel=1e-9)
-    # and it is a minimum: each parameter moved by 1 % raises it
+    # and it is a minimum: each parameter the FRFs see, moved by 1 %, raises it (the others do not
+    # move it at all: two FRFs of the pinion do not see the gear's x support)
+    names = list(r.parameters)
+    assert r.not_identified, "two pinion FRFs should leave some gear support unidentified"
     for n in range(len(r.values)):
+        if names[n] in r.not_identified:
+            continue
         for step in (0.99, 1.01):
             v = r.values.copy()
             v[n] *= step

@@ -56,6 +56,9 @@ _KEYS = {
     "oversample": "oversample",
     "backlash": "backlash",
     "channel": "channel",
+    "extended_contact": "contact_windows",
+    "pinion_relief": "tip_relief",
+    "gear_relief": "tip_relief",
 }
 
 
@@ -214,6 +217,22 @@ def simulate(
             "--tacho", help="Add a tacho channel to signal.csv: once (per revolution) or N lines."
         ),
     ] = None,
+    tip_relief: Annotated[
+        str | None,
+        typer.Option(
+            "--tip-relief",
+            help="Tip relief on both gears: an amount (5um) or design (one pair's deflection "
+            "at --torque); add :parabolic for that shape.",
+        ),
+    ] = None,
+    contact_windows: Annotated[
+        str | None,
+        typer.Option(
+            "--contact-windows",
+            help="auto (default: pairs touch beyond their windows where a missing or broken "
+            "tooth or a relief needs it), extended (always; needs --backlash) or nominal.",
+        ),
+    ] = None,
     supports: Annotated[
         Path | None,
         typer.Option(
@@ -245,12 +264,14 @@ def simulate(
         "backlash": backlash,
         "oversample": oversample,
         "channel": channel,
+        "tip_relief": tip_relief,
+        "contact_windows": contact_windows,
     }
 
     def named(key: str) -> str:
         # errors name the flag when one was given, else the config file's key
         if flags.get(key) is not None or config is None:
-            return f"--{key}"
+            return "--" + key.replace("_", "-")
         return f"{config.name}: simulation.{key}"
 
     def value(key: str):
@@ -301,6 +322,10 @@ def simulate(
                 if text in ("inf", "infinity")
                 else parse_quantity(bl, "length", "backlash")
             )
+        windows = str(value("contact_windows")).strip().lower()
+        extended = {"auto": None, "extended": True, "nominal": False}.get(windows, "bad")
+        if extended == "bad":
+            raise ParameterError(named("contact_windows"), windows, "auto, extended or nominal")
         housing = None if sc.housing is None else Housing(**_housing_keys(sc.housing, Housing))
         params = DynamicParameters(
             support_stiffness=parse_quantity(
@@ -315,12 +340,22 @@ def simulate(
             backlash=bl,
             housing=housing,
             transmission_error=errors,
+            extended_contact=extended,
         )
         if supports_v:
             params = params.replace(**supports_v)
         sig = value("channel")
         with warnings.catch_warnings(record=True) as caught, _status():
             warnings.simplefilter("always")
+            relief_text = value("tip_relief")
+            if relief_text is not None:
+                from ..stiffness import TipRelief, mesh_stiffness
+
+                ms = mesh_stiffness(pair, faults=faults)
+                nominal = parse_quantity(value("torque"), "torque", named("torque"))
+                relief = TipRelief.from_text(relief_text, ms, nominal, name=named("tip_relief"))
+                params = params.replace(pinion_relief=relief, gear_relief=relief)
+                kw["mesh"] = ms
             resp = run(pair, faults=faults, parameters=params, **kw)
         notes = sorted(
             {str(w.message) for w in caught if issubclass(w.category, FittedRangeWarning)}

@@ -193,18 +193,7 @@ def _loaded_te(ms, torque, tip_relief):
     t = parse_quantity(torque, "torque", "--torque")
     relief = None
     if tip_relief is not None:
-        amount, _, shape = str(tip_relief).partition(":")
-        shape = shape or "linear"
-        if shape not in ("linear", "parabolic"):
-            raise ParameterError("--tip-relief", tip_relief, "AMOUNT[:linear|:parabolic]")
-        try:
-            if amount.strip().lower() == "design":
-                relief = TipRelief.design(ms, t, shape=shape)
-            else:
-                length = parse_quantity(amount, "length", "--tip-relief")
-                relief = TipRelief(length, shape=shape)
-        except ParameterError as exc:
-            raise ParameterError("--tip-relief", tip_relief, exc.allowed) from None
+        relief = TipRelief.from_text(tip_relief, ms, t, name="--tip-relief")
     try:
         return loaded_transmission_error(ms, t, pinion_relief=relief, gear_relief=relief)
     except ParameterError as exc:

@@ -61,6 +61,8 @@ __all__ = [
     "mesh_eval_many",
     "mesh_ext",
     "ext_force",
+    "relief_gap",
+    "has_relief",
     "NO_EXT",
     "accel_x",
     "ste",
@@ -148,6 +150,9 @@ class MeshArgs(NamedTuple):
     k_in, k_out : ndarray
         Each occurrence's stiffness at the start and the end of its window [N/m] (that of its
         corner contacts).
+    relief : ndarray (8,)
+        The tip reliefs along the line of action (:func:`relief_gap`): the pinion's amount [m],
+        start and tip positions [m] and exponent, then the gear's (zeros: no relief).
     """
 
     contact_stiffness: np.ndarray
@@ -164,6 +169,7 @@ class MeshArgs(NamedTuple):
     gap_out: np.ndarray
     k_in: np.ndarray
     k_out: np.ndarray
+    relief: np.ndarray
 
 
 class KernelArgs(NamedTuple):
@@ -500,6 +506,39 @@ def time_angle(w0, slope, tau):
     return w0 * math.expm1(slope * tau) / slope
 
 
+#: A relief's gap below which its pair counts as unrelieved [m] (the same test in
+#: :func:`mesh_eval` and :func:`mesh_ext`, whose angles differ by rounding).
+RELIEF_TOL = 1e-13
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _node_stiffness(w, n, x, m_last):
+    """Tooth pair ``n``'s stiffness at ``x`` node spacings into its window (linear)."""
+    m = int(x)
+    if m >= m_last:
+        m = m_last - 1
+    return w[n, m] + (x - m) * (w[n, m + 1] - w[n, m])
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def relief_gap(r, s):
+    """The gap [m] the tip reliefs ``r`` (:class:`MeshArgs`) open at line-of-action position
+    ``s`` [m]: ``C (u)^p`` with ``u`` the fraction of the way from the relief's start to the
+    tip, for the pinion (tip at the path's end) and the gear (tip at its start)."""
+    gap = 0.0
+    if r[0] > 0.0 and s > r[1]:
+        gap += r[0] * ((s - r[1]) / (r[2] - r[1])) ** r[3]
+    if r[4] > 0.0 and s < r[5]:
+        gap += r[4] * ((r[5] - s) / (r[5] - r[6])) ** r[7]
+    return gap
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def has_relief(g):
+    """Whether mesh ``g`` carries a tip relief on either gear."""
+    return g.relief[0] > 0.0 or g.relief[4] > 0.0
+
+
 @nb.njit(cache=True, nogil=True, inline="always")
 def mesh_eval(g, mcm, phi, side):
     """k_m and the friction weights of mesh ``g`` (:class:`MeshArgs`) at offset ``phi`` [rad] of
@@ -507,7 +546,9 @@ def mesh_eval(g, mcm, phi, side):
     -1 the left limit at a jump, +1 the right, 0 neither): ``(k, A, B_p, B_g)``.
 
     The pairs in contact in a mesh period are those that entered ``d`` mesh periods before it,
-    ``d * mesh_angle <= local angle < exit_angle``."""
+    ``d * mesh_angle <= local angle < exit_angle``. Pairs that a tip relief opens (a gap > 0)
+    are left out: they carry load only once the deflection closes their gap, and
+    :func:`mesh_ext` gives them; the friction weights are those of the other pairs."""
     w = g.contact_stiffness
     nocc = w.shape[0]
     m_last = g.last_node
@@ -515,6 +556,7 @@ def mesh_eval(g, mcm, phi, side):
     mesh = g.mesh_angle
     exit_angle = g.exit_angle
     eps = 1e-9 * delta * side
+    relieved = has_relief(g)
     k = 0.0
     fa = 0.0
     bp = 0.0
@@ -525,13 +567,10 @@ def mesh_eval(g, mcm, phi, side):
         if local < 0.0 or local >= exit_angle:
             continue
         n = (mcm - d) % nocc
-        x = local / delta
-        m = int(x)
-        if m >= m_last:
-            m = m_last - 1
-        fr = x - m
-        kj = w[n, m] + fr * (w[n, m + 1] - w[n, m])
         s = g.s_start + g.rbp * local
+        if relieved and relief_gap(g.relief, s) > RELIEF_TOL:
+            continue  # a relieved pair carries load once closed (:func:`mesh_ext`)
+        kj = _node_stiffness(w, n, local / delta, m_last)
         sg = 1.0 if s > g.s_pitch else -1.0
         k += kj
         fa += kj * sg
@@ -571,44 +610,72 @@ def _gap_at(table, delta, x):
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def mesh_ext(g, mcm, phi):
-    """The pairs just outside their windows at offset ``phi`` of mesh period ``mcm``: the next
-    to enter (before its entry) and the last to have left (after its exit), each as its
-    stiffness [N/m] and its corner contact's gap [m]: ``(k_in, g_in, k_out, g_out)`` (zeros
-    beyond ``ext_angle`` or when it is 0)."""
+    """The pairs whose contact is a gap to close, at offset ``phi`` of mesh period ``mcm``, each
+    as its stiffness [N/m] and its gap [m]: the next pair to enter (before its entry, at the
+    gear's tip corner), the last to have left (after its exit, at the pinion's), and the pairs
+    in their windows that a tip relief opens, the one nearer the entry and the one nearer the
+    exit: ``(k_in, g_in, k_out, g_out, k_a, g_a, k_b, g_b)``, zeros where there is none
+    (beyond ``ext_angle``, or without relief)."""
     ext = g.ext_angle
-    if ext <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0
-    nocc = g.contact_stiffness.shape[0]
-    mesh = g.mesh_angle
-    delta = g.delta
     k1 = 0.0
     g1 = 0.0
     k2 = 0.0
     g2 = 0.0
-    before = mesh - phi  # the next pair enters at the mesh period's end
-    if before < ext:
-        k1 = g.k_in[(mcm + 1) % nocc]
-        g1 = _gap_at(g.gap_in, delta, before)
-    d = int((g.exit_angle - phi) / mesh)
-    if d * mesh + phi < g.exit_angle:
-        d += 1
-    after = d * mesh + phi - g.exit_angle
-    if after < ext:
-        k2 = g.k_out[(mcm - d) % nocc]
-        g2 = _gap_at(g.gap_out, delta, after)
-    return k1, g1, k2, g2
+    k3 = 0.0
+    g3 = 0.0
+    k4 = 0.0
+    g4 = 0.0
+    nocc = g.contact_stiffness.shape[0]
+    mesh = g.mesh_angle
+    delta = g.delta
+    if ext > 0.0:
+        before = mesh - phi  # the next pair enters at the mesh period's end
+        if before < ext:
+            k1 = g.k_in[(mcm + 1) % nocc]
+            g1 = _gap_at(g.gap_in, delta, before)
+        d = int((g.exit_angle - phi) / mesh)
+        if d * mesh + phi < g.exit_angle:
+            d += 1
+        after = d * mesh + phi - g.exit_angle
+        if after < ext:
+            k2 = g.k_out[(mcm - d) % nocc]
+            g2 = _gap_at(g.gap_out, delta, after)
+    if has_relief(g):
+        w = g.contact_stiffness
+        m_last = g.last_node
+        dmax = int(g.exit_angle / mesh) + 1
+        for d in range(dmax + 1):
+            local = d * mesh + phi
+            if local < 0.0 or local >= g.exit_angle:
+                continue
+            s = g.s_start + g.rbp * local
+            gap = relief_gap(g.relief, s)
+            if gap <= RELIEF_TOL:
+                continue
+            kj = _node_stiffness(w, (mcm - d) % nocc, local / delta, m_last)
+            if s < g.s_pitch:
+                k3 = kj
+                g3 = gap
+            else:
+                k4 = kj
+                g4 = gap
+    return k1, g1, k2, g2, k3, g3, k4, g4
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def ext_force(fp, fr, x, d, dd, cm):
-    """The mesh force with the pairs outside their windows ``x`` (:func:`mesh_ext`) added: each
-    carries ``k (d - gap)`` once closed; the damping acts when only they are in contact."""
-    k1, g1, k2, g2 = x
+    """The mesh force with the pairs of :func:`mesh_ext` added: each carries ``k (d - gap)``
+    once closed; the damping acts when only they are in contact."""
+    k1, g1, k2, g2, k3, g3, k4, g4 = x
     extra = 0.0
     if k1 > 0.0 and d > g1:
         extra += k1 * (d - g1)
     if k2 > 0.0 and d > g2:
         extra += k2 * (d - g2)
+    if k3 > 0.0 and d > g3:
+        extra += k3 * (d - g3)
+    if k4 > 0.0 and d > g4:
+        extra += k4 * (d - g4)
     if extra <= 0.0:
         return fp, fr
     if fp == 0.0:
@@ -621,7 +688,7 @@ def ext_force(fp, fr, x, d, dd, cm):
 
 
 #: No pair outside its window (the nominal windows).
-NO_EXT = (0.0, 0.0, 0.0, 0.0)
+NO_EXT = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -872,7 +939,8 @@ def kernel(a, x, mc0, n_mesh, phi0, dphi, brk, t_out0, dt_out, out, out_idx, out
     phir = a.rigid_mode
     ur = a.rigid_drive
     rigid = a.rigid
-    ext_on = g.ext_angle > 0.0  # pairs beyond their windows (a missing or broken tooth)
+    # pairs beyond their windows (a missing or broken tooth) or opened by a tip relief
+    ext_on = g.ext_angle > 0.0 or has_relief(g)
     fa0 = f0.copy()  # the constant forces at the step's start, middle and end
     fm0 = f0.copy()
     fe0 = f0.copy()

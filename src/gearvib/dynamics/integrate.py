@@ -341,7 +341,7 @@ def kernel_args(model: DynamicModel, *, forcing: bool = True, linear: bool = Fal
         friction=float(mesh.friction),
         damping=float(mesh.damping),
         backlash=mesh.kernel_backlash(linear),
-        mesh=mesh.kernel_args(),
+        mesh=mesh.kernel_args(linear),
         ste_amplitude=amp,
         ste_order=order,
         ste_phase=phase,

@@ -78,6 +78,9 @@ class GearMesh:
         the exit.
     k_in, k_out : ndarray
         Each occurrence's stiffness at the start and the end of its window [N/m].
+    relief : ndarray (8,)
+        The tip reliefs along the line of action: the pinion's amount [m], start and tip
+        positions [m] and exponent, then the gear's (zeros: none; :func:`gear_mesh`).
     """
 
     dofs: tuple[str, ...]
@@ -99,6 +102,18 @@ class GearMesh:
     gap_out: np.ndarray = field(default_factory=lambda: np.zeros(2))
     k_in: np.ndarray = field(default_factory=lambda: np.zeros(1))
     k_out: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    relief: np.ndarray = field(default_factory=lambda: np.zeros(8))
+
+    @property
+    def relieved(self) -> bool:
+        """Whether a tip relief opens gaps in the windows."""
+        return bool(self.relief[0] > 0 or self.relief[4] > 0)
+
+    @property
+    def gapped(self) -> bool:
+        """Whether some pairs carry load only once the deflection closes a gap (beyond their
+        windows or under a relief): the force is not k_m times the deflection."""
+        return self.ext_angle > 0 or self.relieved
 
     @property
     def loa_vector(self) -> np.ndarray:
@@ -206,8 +221,15 @@ class GearMesh:
             return kn.LINEAR
         return kn.NO_BACK_FLANK if math.isinf(bl) else float(bl)
 
-    def kernel_args(self) -> kn.MeshArgs:
-        """The mesh as the compiled kernels take it."""
+    def kernel_args(self, linear: bool = False) -> kn.MeshArgs:
+        """The mesh as the compiled kernels take it.
+
+        Parameters
+        ----------
+        linear : bool
+            Leave the tip reliefs out (every pair in its window counts in k_m): the linear
+            model that the periodic start and the static deflection solve.
+        """
         return kn.MeshArgs(
             contact_stiffness=self.contact_stiffness,
             last_node=self.contact_stiffness.shape[1] - 1,
@@ -223,9 +245,10 @@ class GearMesh:
             gap_out=np.ascontiguousarray(self.gap_out, dtype=float),
             k_in=np.ascontiguousarray(self.k_in, dtype=float),
             k_out=np.ascontiguousarray(self.k_out, dtype=float),
+            relief=np.zeros(8) if linear else np.ascontiguousarray(self.relief, dtype=float),
         )
 
-    def evaluate(self, angle, side: int = 1) -> np.ndarray:
+    def evaluate(self, angle, side: int = 1, relieved: bool = True) -> np.ndarray:
         """k_m and the friction weights at pinion angles, as the kernels evaluate them.
 
         Parameters
@@ -234,6 +257,9 @@ class GearMesh:
             Pinion angles from the start of the stiffness period [rad].
         side : {1, -1}
             The right (+1) or left (-1) limit at jumps.
+        relieved : bool
+            Leave out the pairs a tip relief opens (as the kernels do, which add them once
+            closed); False: every pair in its window.
 
         Returns
         -------
@@ -245,7 +271,7 @@ class GearMesh:
         phi = th - mc * self.mesh_angle
         phi = np.clip(phi, 0.0, self.mesh_angle)
         mcm = np.mod(mc, self.occurrences).astype(np.int64)
-        return kn.mesh_eval_many(self.kernel_args(), mcm, phi, float(side))
+        return kn.mesh_eval_many(self.kernel_args(not relieved), mcm, phi, float(side))
 
 
 def extended_contact_force(mesh: GearMesh, angle, stiffness, deflection, rate) -> np.ndarray:
@@ -327,8 +353,21 @@ def _contact_stiffness(ms, pair: GearPair) -> tuple[np.ndarray, float, float]:
 EXTENSION = 1.0 / 3.0
 
 
-def _extension(pair: GearPair, table: np.ndarray, delta: float) -> dict:
-    """The corner contacts beyond each window's ends: the gap tables and edge stiffness."""
+def _relief_args(pair: GearPair, pinion_relief, gear_relief) -> np.ndarray:
+    """The reliefs as the kernels take them (:func:`~._kernels.relief_gap`)."""
+    from ..stiffness.lte import relief_span
+
+    out = np.zeros(8)
+    for i, (relief, on) in enumerate(((pinion_relief, "pinion"), (gear_relief, "gear"))):
+        if relief is not None and relief.amount > 0:
+            start, tip, exponent = relief_span(pair, relief, on)
+            out[4 * i : 4 * i + 4] = (relief.amount, start, tip, exponent)
+    return out
+
+
+def _extension(pair: GearPair, table: np.ndarray, delta: float, relief: np.ndarray) -> dict:
+    """The corner contacts beyond each window's ends: the gap tables (a relieved tip's
+    corner further by the relief's amount) and edge stiffness."""
     from ..stiffness.lte import corner_gap
 
     rbp, rbg = pair.pinion.base_radius, pair.gear.base_radius
@@ -342,8 +381,8 @@ def _extension(pair: GearPair, table: np.ndarray, delta: float) -> dict:
     )
     return {
         "ext_angle": ext,
-        "gap_in": np.ascontiguousarray(gap_in),
-        "gap_out": np.ascontiguousarray(gap_out),
+        "gap_in": np.ascontiguousarray(gap_in + relief[4]),
+        "gap_out": np.ascontiguousarray(gap_out + relief[0]),
         "k_in": np.ascontiguousarray(table[:, 0]),
         "k_out": np.ascontiguousarray(table[:, -1]),
     }
@@ -357,6 +396,8 @@ def gear_mesh(
     friction: float,
     backlash: float | None,
     extended: bool = False,
+    pinion_relief=None,
+    gear_relief=None,
 ) -> GearMesh:
     """The :class:`GearMesh` of ``pair`` from its mesh stiffness.
 
@@ -375,9 +416,14 @@ def gear_mesh(
     extended : bool
         Let pairs touch beyond their windows, at the tip corners, when they close (a
         nonlinear contact: with ``backlash``).
+    pinion_relief, gear_relief : TipRelief or None
+        Tip reliefs: each pair carries load only once the deflection closes the gap they open
+        at its contact (a nonlinear contact: with ``backlash``), as in
+        :func:`gearvib.loaded_transmission_error`.
     """
     table, delta, exit_angle = _contact_stiffness(ms, pair)
-    more = _extension(pair, table, delta) if extended else {}
+    relief = _relief_args(pair, pinion_relief, gear_relief)
+    more = _extension(pair, table, delta, relief) if extended else {}
     return GearMesh(
         dofs=PAIR_DOFS,
         base_radius_pinion=pair.pinion.base_radius,
@@ -393,5 +439,6 @@ def gear_mesh(
         friction=friction,
         backlash=backlash,
         teeth=pair.pinion.teeth,
+        relief=relief,
         **more,
     )

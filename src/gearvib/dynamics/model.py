@@ -215,7 +215,9 @@ class DynamicModel:
         v[self.mesh_index] = self.mesh.loa_vector
         return v
 
-    def mesh_terms(self, angle, side: int = 1, ste_offset: float = 0.0) -> tuple[np.ndarray, ...]:
+    def mesh_terms(
+        self, angle, side: int = 1, ste_offset: float = 0.0, relieved: bool = True
+    ) -> tuple[np.ndarray, ...]:
         """The mesh terms at pinion angles, as the kernels evaluate them.
 
         Parameters
@@ -228,6 +230,9 @@ class DynamicModel:
             Pinion angle [rad] added for the transmission error, which the kernels take at the
             absolute angle from the start of the integration (it need not repeat over the
             stiffness period).
+        relieved : bool
+            Leave out the pairs a tip relief opens, as the kernels do (they carry load once
+            closed); False: every pair in its window counts in k_m.
 
         Returns
         -------
@@ -236,7 +241,7 @@ class DynamicModel:
             e [m] and its rate [m/s].
         """
         th = np.asarray(angle, float)
-        vals = self.mesh.evaluate(th, side)
+        vals = self.mesh.evaluate(th, side, relieved)
         ste = self.parameters.transmission_error
         if ste is not None:
             amp, order, phase = ste.arrays()
@@ -334,7 +339,8 @@ class DynamicModel:
         angle : float
             Pinion angle [rad] from the start of the stiffness period.
         """
-        k, a, bp, bg, e, _ = self.mesh_terms(np.array([angle]), side=1)
+        # the linear mesh of every pair in its window (a tip relief's gaps left out)
+        k, a, bp, bg, e, _ = self.mesh_terms(np.array([angle]), side=1, relieved=False)
         if not k[0] > 0:
             raise ParameterError(
                 "angle",
@@ -495,6 +501,12 @@ def build_model(
             stacklevel=2,
         )
         params = replace(params, backlash=math.inf)
+    relieved = any(
+        r is not None and r.amount > 0 for r in (params.pinion_relief, params.gear_relief)
+    )
+    if relieved and params.backlash is None:
+        # a relief opens gaps that the load closes: a one-sided contact law
+        params = replace(params, backlash=math.inf)
     k_mean = float(np.mean(mesh.stiffness))
     if params.mesh_damping is not None:
         c_m = float(params.mesh_damping)
@@ -509,7 +521,11 @@ def build_model(
         damping=c_m,
         friction=float(params.friction),
         backlash=params.backlash,
-        extended=kmin == 0 if params.extended_contact is None else params.extended_contact,
+        extended=(kmin == 0 or relieved)
+        if params.extended_contact is None
+        else params.extended_contact,
+        pinion_relief=params.pinion_relief,
+        gear_relief=params.gear_relief,
     )
     components: list = [
         RigidBody(("x_p", "y_p", "theta_p"), (mp, mp, ip)),

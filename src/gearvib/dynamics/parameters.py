@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, check_range
+from ..stiffness.lte import TipRelief
 
 __all__ = [
     "LITERATURE_DEFAULTS",
@@ -490,6 +491,12 @@ class DynamicParameters:
         :func:`gearvib.loaded_transmission_error`). None (default): where k_m reaches 0 (a
         missing or broken tooth), whose neighbours then carry the load; True: always (a
         nonlinear contact: needs ``backlash``); False: the nominal windows only.
+    pinion_relief, gear_relief : TipRelief or None
+        Tip relief of the pinion's and the gear's teeth (:class:`gearvib.TipRelief`): each
+        pair carries load once the deflection closes the gap the reliefs open at its contact,
+        as in :func:`gearvib.loaded_transmission_error`; the pairs also touch beyond their
+        windows, at the relieved corners. A nonlinear contact: without a ``backlash`` it runs
+        with one-sided contact (``math.inf``).
     """
 
     support_stiffness: float | tuple[float, float] = LITERATURE_DEFAULTS["support_stiffness"][0]
@@ -503,6 +510,8 @@ class DynamicParameters:
     transmission_error: StaticTransmissionError | None = None
     housing: Housing | None = None
     extended_contact: bool | None = None
+    pinion_relief: TipRelief | None = None
+    gear_relief: TipRelief | None = None
 
     def __post_init__(self) -> None:
         k = _pair_of(self.support_stiffness, "support_stiffness")
@@ -548,6 +557,9 @@ class DynamicParameters:
             raise ParameterError("housing", self.housing, "a Housing or None")
         if self.extended_contact not in (None, True, False):
             raise ParameterError("extended_contact", self.extended_contact, "None, True or False")
+        for name in ("pinion_relief", "gear_relief"):
+            if getattr(self, name) is not None and not isinstance(getattr(self, name), TipRelief):
+                raise ParameterError(name, getattr(self, name), "a gearvib.TipRelief or None")
         if self.extended_contact is True and self.backlash is None:
             raise ParameterError(
                 "extended_contact",

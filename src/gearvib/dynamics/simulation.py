@@ -586,7 +586,7 @@ def _mesh_signals(model: DynamicModel, time_, q, qd, qdd, t_out0, antialias, ang
     d = y - e
     _check_deflection(model, time_, d, t_out0)
     engaged = k > 0
-    extended = mesh.ext_angle > 0  # pairs beyond their windows: k_m alone misses their force
+    extended = mesh.gapped  # pairs beyond their windows or relieved: k_m misses their force
     if antialias:
         # F_p from the gear's y equation (linear, constant coefficients, free of friction), so
         # that it is filtered like the motion; k_m (d) at points would alias its jumps

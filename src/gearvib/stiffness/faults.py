@@ -367,6 +367,8 @@ def critical_fillet_parameter(gear) -> float:
     h, y = prof.fillet_point(phi)
     dh, dy = np.gradient(h, phi), np.gradient(y, phi)
     angle = np.arctan2(np.abs(dh), np.abs(dy))  # angle of the tangent to the centreline
+    # on an undercut tooth only the part below the neck, where the tooth narrows outwards
+    angle = np.where(dh * dy < 0, angle, np.inf)
     i = int(np.argmin(np.abs(angle - 30 * _DEG)))
     return float(phi[i])
 
@@ -857,22 +859,31 @@ FAULT_TYPES: dict[str, type[ToothFault]] = {
 
 
 @functools.lru_cache(maxsize=4096)
-def _profile_location(gear, half_thickness: float) -> tuple[str, float]:
-    """Where on the profile the half-thickness equals ``half_thickness``: (part, parameter)."""
+def _profile_locations(gear, half_thickness: float) -> tuple[tuple[str, float], ...]:
+    """Where on the profile the half-thickness equals ``half_thickness``: (part, parameter) pairs.
+
+    The involute narrows monotonically to the tip; an undercut fillet narrows to a neck and widens
+    again up to the form circle, so it may hold two such points.
+    """
+    from scipy.optimize import brentq
+
     prof = gear.profile
-    h_form = float(prof.involute_point(prof.t_form)[0])
-    if half_thickness >= h_form:
-        part, lo, hi, point = "fillet", prof.phi_root, prof.phi_form, prof.fillet_point
-    else:
-        part, lo, hi, point = "involute", prof.t_form, prof.t_tip, prof.involute_point
-    # h falls monotonically from lo to hi
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if float(point(mid)[0]) > half_thickness:
-            lo = mid
-        else:
-            hi = mid
-    return part, 0.5 * (lo + hi)
+    out = []
+    for part, lo, hi, point in (
+        ("fillet", prof.phi_root, prof.phi_form, prof.fillet_point),
+        ("involute", prof.t_form, prof.t_tip, prof.involute_point),
+    ):
+        grid = np.linspace(lo, hi, 65 if part == "fillet" else 2)
+        dh = np.asarray(point(grid)[0], dtype=float) - half_thickness
+        for i in np.flatnonzero(dh[:-1] * dh[1:] < 0):
+            value = brentq(
+                lambda v, f=point: float(f(v)[0]) - half_thickness,
+                grid[i],
+                grid[i + 1],
+                xtol=1e-15,
+            )
+            out.append((part, float(value)))
+    return tuple(out)
 
 
 def _lowest_contact_radius(pair, which: str) -> float:
@@ -940,8 +951,8 @@ class FaultyTooth:
                     fillet.append(p.phi0)
                 h_q = p.h0 - p.penetration  # deepest crack tip: sections switch back above it
                 if h_q > 0:
-                    part, value = _profile_location(gear, h_q)
-                    (fillet if part == "fillet" else involute).append(value)
+                    for part, value in _profile_locations(gear, h_q):
+                        (fillet if part == "fillet" else involute).append(value)
             elif isinstance(p, _Cut):
                 cuts.extend(v for v in (p.t1, p.t2) if math.isfinite(v))
         # Each break costs a segment of nodes: for many small pits (area-fraction pitting) the

@@ -22,8 +22,8 @@ the pair's own at that end of its window (an approximation: the corner contact's
 bending compliance differ from the flank contact's). So a missing or broken tooth is carried by
 its neighbours closing early and late, with the transmission error's jump of their gaps.
 
-Not yet: the relief and the extended windows in the dynamic model, undercut teeth (refused by
-the geometry), a rounded tip corner.
+The dynamic model uses the same gaps (:func:`relief_span`, :func:`corner_gap`): a relieved or
+extended pair carries load only when closed. Not modelled: a rounded tip corner, root relief.
 
 References
 ----------
@@ -45,7 +45,13 @@ import numpy as np
 
 from ..errors import ParameterError, check_range
 
-__all__ = ["TipRelief", "LoadedTransmissionError", "loaded_transmission_error", "corner_gap"]
+__all__ = [
+    "TipRelief",
+    "LoadedTransmissionError",
+    "loaded_transmission_error",
+    "corner_gap",
+    "relief_span",
+]
 
 _SHAPES = {"linear": 1.0, "parabolic": 2.0}
 
@@ -98,6 +104,40 @@ class TipRelief:
         force = torque / pair.pinion.base_radius
         return cls(force / k_pitch, None, shape)
 
+    @classmethod
+    def from_text(
+        cls, text: str, mesh=None, torque: float | None = None, *, name: str = "tip_relief"
+    ):
+        """A relief written as the CLI and the configuration take it: ``AMOUNT[:SHAPE]``,
+        AMOUNT a length (``5um``) or ``design`` (:meth:`design` at ``torque``), SHAPE
+        ``linear`` (default) or ``parabolic``.
+
+        Parameters
+        ----------
+        text : str
+            The relief, e.g. ``"design"``, ``"5um"``, ``"3um:parabolic"``.
+        mesh : MeshStiffness, optional
+            The pair's mesh stiffness (for ``design``).
+        torque : float, optional
+            The design pinion torque [N m] (for ``design``).
+        name : str
+            The name errors give the value (a flag or a configuration key).
+        """
+        from ..units import parse_quantity
+
+        amount, _, shape = str(text).partition(":")
+        shape = shape.strip() or "linear"
+        if shape not in _SHAPES:
+            raise ParameterError(
+                name, text, "AMOUNT[:linear|:parabolic], AMOUNT a length or design"
+            )
+        try:
+            if amount.strip().lower() == "design":
+                return cls.design(mesh, torque, shape=shape)
+            return cls(parse_quantity(amount, "length", name), shape=shape)
+        except ParameterError as exc:
+            raise ParameterError(name, text, exc.allowed) from None
+
 
 def _contact_at_radius(pair, relief: TipRelief, on: str) -> float:
     """The LOA position [m] where ``on``'s contact radius is the relief's start radius."""
@@ -121,20 +161,36 @@ def _checked_mesh(mesh):
     return mesh
 
 
-def _relief_gap(pair, relief: TipRelief | None, s: np.ndarray, on: str) -> np.ndarray:
-    """The gap [m] a gear's tip relief opens at LOA positions ``s`` (0 outside it): the
-    pinion's tip is at the end of the path, the gear's at its start; by default the relief
-    starts at the gear's highest point of single tooth contact, a base pitch from the other
-    end of the path."""
-    if relief is None or relief.amount == 0:
-        return np.zeros_like(s)
+def relief_span(pair, relief: TipRelief, on: str) -> tuple[float, float, float]:
+    """Where ``on``'s tip relief starts and where its tip is on the line of action [m], and
+    the exponent of its shape: the pinion's tip is at the end of the path, the gear's at its
+    start; by default the relief starts at the gear's highest point of single tooth contact,
+    a base pitch from the other end of the path.
+
+    Parameters
+    ----------
+    pair : GearPair
+        The gear pair.
+    relief : TipRelief
+        The relief.
+    on : {"pinion", "gear"}
+        The relieved gear.
+    """
     pb = pair.base_pitch
-    k = _SHAPES[relief.shape]
     tip = pair.s_end if on == "pinion" else pair.s_start
     if relief.start_radius is not None:
         start = _contact_at_radius(pair, relief, on)
     else:
         start = pair.s_start + pb if on == "pinion" else pair.s_end - pb
+    return start, tip, _SHAPES[relief.shape]
+
+
+def _relief_gap(pair, relief: TipRelief | None, s: np.ndarray, on: str) -> np.ndarray:
+    """The gap [m] a gear's tip relief opens at LOA positions ``s`` (0 outside it;
+    :func:`relief_span`)."""
+    if relief is None or relief.amount == 0:
+        return np.zeros_like(s)
+    start, tip, k = relief_span(pair, relief, on)
     u = (s - start) / (tip - start)
     with np.errstate(invalid="ignore"):
         return np.where(u > 0, relief.amount * np.clip(u, 0.0, None) ** k, 0.0)
@@ -362,7 +418,8 @@ def loaded_transmission_error(
     gs = np.take_along_axis(gap, order, axis=1)
     ks = np.take_along_axis(np.where(active, k, 0.0), order, axis=1)
     finite = np.isfinite(gs)
-    gk = np.where(finite, gs * ks, 0.0)
+    with np.errstate(invalid="ignore"):  # inf gap times 0 stiffness: no pair
+        gk = np.where(finite, gs * ks, 0.0)
     csum_k = np.cumsum(ks, axis=1)
     csum_gk = np.cumsum(gk, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
