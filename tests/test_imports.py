@@ -201,6 +201,17 @@ MAY_IMPORT = {
     "gear_errors": FOUNDATIONS,
     "updating": (*FOUNDATIONS, "stiffness", "examples", "io", "dynamics", "plotting.updating"),
     "config": (*FOUNDATIONS, "stiffness", "examples"),
+    "database": (
+        *FOUNDATIONS,
+        "stiffness",
+        "examples",
+        "io",
+        "signal",
+        "dynamics",
+        "gear_errors",
+        "measurement",
+        "config",
+    ),
     "cli": ("*",),
     "__main__": ("cli",),
     "": (*FOUNDATIONS, "stiffness", "examples"),  # the package's __init__ (the rest is lazy)

@@ -43,19 +43,11 @@ PITTING = {0.05: -40.0, 0.15: -36.0, 0.30: -31.0}
 
 
 def _indicators(x: np.ndarray, fs: float) -> dict:
-    spec = np.abs(np.fft.rfft(x)) / x.size
-    f = np.fft.rfftfreq(x.size, 1 / fs)
-
-    def amp(freq):
-        return spec[np.argmin(np.abs(f - freq))]
-
-    top = max(amp(k * 690.0) for k in range(1, 20))
-    side = max(amp(k * 690.0 + s * 30.0) for k in range(1, 11) for s in (-3, -2, -1, 1, 2, 3))
     xc = x - x.mean()
     return {
         "rms": float(np.sqrt(np.mean(x**2))),
         "kurtosis": float(np.mean(xc**4) / np.mean(xc**2) ** 2),
-        "sideband_db": float(20 * np.log10(side / top)),
+        "sideband_db": gv.signal.dominant_sideband_level(x, fs, shaft_hz=30.0, teeth=23),
     }
 
 

@@ -21,7 +21,7 @@ import typer
 
 from ..errors import GearvibError, values_with_units
 
-COMMAND_MODULES: tuple[str, ...] = ("stiffness", "analyze", "simulate", "info", "calibrate")
+COMMAND_MODULES: tuple[str, ...] = ("stiffness", "analyze", "simulate", "info", "calibrate", "database")
 
 #: Optional dependencies (top-level module names) -> the extra of gearvib that installs them.
 OPTIONAL_DEPENDENCIES: dict[str, str] = {

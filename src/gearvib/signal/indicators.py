@@ -82,6 +82,7 @@ __all__ = [
     "energy_ratio",
     "sideband_level_factor",
     "sideband_index",
+    "dominant_sideband_level",
     "energy_operator",
     "indicators",
     "indicators_from_tsa",
@@ -758,3 +759,65 @@ def indicators(
         envelope_variances=envelope_variances,
         baseline_variance=baseline_variance,
     )
+
+
+def dominant_sideband_level(
+    x: Any,
+    fs: float,
+    *,
+    shaft_hz: float,
+    teeth: int,
+    harmonics: int = 10,
+    sidebands: int = 3,
+) -> float:
+    """The largest shaft-order sideband around the mesh harmonics, against the largest harmonic.
+
+    The "dominant sideband amplitude" of the study's Table 3, read here from the raw record's
+    amplitude spectrum (the nearest line to each frequency): the largest line at ``k f_m +/- j
+    f_s`` (``k`` = 1 .. ``harmonics``, ``j`` = 1 .. ``sidebands``) over the largest mesh
+    harmonic, in dB. A record of whole shaft revolutions puts every such line on a bin.
+
+    Parameters
+    ----------
+    x : array_like
+        The record (one channel).
+    fs : float
+        Sampling rate [Hz].
+    shaft_hz : float
+        The shaft frequency of the gear whose sidebands are read [Hz].
+    teeth : int
+        Its teeth (the mesh frequency is ``teeth shaft_hz``).
+    harmonics : int
+        Mesh harmonics searched, >= 1.
+    sidebands : int
+        Sidebands each side of every harmonic, >= 1.
+
+    Returns
+    -------
+    float
+        ``20 log10(sideband / harmonic)`` [dB]; -inf when there is no sideband at all.
+    """
+    fs = check_fs(fs)
+    teeth = check_teeth(teeth)
+    shaft_hz = check_range("shaft_hz", shaft_hz, 0.0, fs / 2, unit="Hz")
+    harmonics = check_integer("harmonics", harmonics, 1, 1000)
+    sidebands = check_integer("sidebands", sidebands, 1, 1000)
+    x = np.asarray(x, dtype=float)
+    spec = np.abs(np.fft.rfft(x - x.mean())) / x.size
+    df = fs / x.size
+    fm = teeth * shaft_hz
+
+    def amp(freq: float) -> float:
+        k = int(round(freq / df))
+        return float(spec[k]) if 0 <= k < spec.size else 0.0
+
+    top = max(amp(k * fm) for k in range(1, harmonics + 1))
+    side = max(
+        amp(k * fm + j * shaft_hz)
+        for k in range(1, harmonics + 1)
+        for j in [*range(-sidebands, 0), *range(1, sidebands + 1)]
+    )
+    if not top > 0:
+        return math.nan
+    with np.errstate(divide="ignore"):
+        return float(20 * np.log10(side / top))

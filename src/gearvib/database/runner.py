@@ -1,0 +1,373 @@
+"""Running a database: each case simulated, measured, analysed and committed by its worker.
+
+:func:`run_database` runs the cases of a spec that the folder does not hold yet: on local
+processes by default (one per core, the compiled kernels single-threaded), or as tasks of a Dask
+distributed cluster (``scheduler=`` an address, or ``workers=`` with ``dask=True`` for a
+LocalCluster). Workers write their cases directly into the folder (which a cluster's workers
+must share); the driver receives only each case's small record, so its memory does not grow
+with the signals. :func:`run_case` is one case, the task both use.
+
+A case that fails is committed with its error and does not stop the others; a case is the same
+whatever process runs it and whenever (its seeds come from the spec and its index).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import os
+import sys
+import time
+import traceback
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError, check_integer
+from .spec import DatabaseSpec, parse_spec
+from .store import committed, create_store, write_case
+
+__all__ = ["run_database", "run_case", "RunSummary", "case_indicators"]
+
+
+@functools.lru_cache(maxsize=4)
+def _spec(spec_json: str) -> DatabaseSpec:
+    return parse_spec(json.loads(spec_json), source="spec")
+
+
+@functools.lru_cache(maxsize=4)
+def _pair(spec_json: str):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return _spec(spec_json).pair()
+
+
+@functools.lru_cache(maxsize=64)
+def _mesh(spec_json: str, fault_json: str):
+    """A case's mesh stiffness, shared by the cases of the same fault in a worker."""
+    from ..config import fault_from_spec
+    from ..dynamics.simulation import _mesh_for
+
+    spec = _spec(spec_json)
+    fault = json.loads(fault_json)
+    faults = []
+    if fault is not None:
+        fault = dict(fault)
+        faults = [fault_from_spec(fault.pop("type"), fault, source="fault")]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ms = _mesh_for(_pair(spec_json), faults, spec.data.record.points_per_mesh, None)
+    return faults, ms
+
+
+def _simulation_overrides(spec: DatabaseSpec) -> dict:
+    from ..units import parse_quantity
+
+    dims = {
+        "friction": "none",
+        "mesh_damping_ratio": "none",
+        "mesh_damping": "damping",
+        "support_stiffness": "stiffness",
+        "support_damping": "damping",
+        "backlash": "length",
+    }
+    out = {}
+    for k, v in spec.data.simulation.items():
+        if k not in dims:
+            raise ParameterError(f"simulation.{k}", v, "a known key: " + ", ".join(sorted(dims)))
+        out[k] = parse_quantity(v, dims[k], f"simulation.{k}")
+    return out
+
+
+def case_indicators(spec: DatabaseSpec, signal, pair, shaft_hz: float) -> dict:
+    """The indicators of one case's channels: those of :func:`gearvib.signal.analyze_signal` on
+    each shaft of ``spec.analysis.shafts`` (TSA at the nominal speed), the raw record's RMS and
+    kurtosis, and the dominant sideband level (:func:`~gearvib.signal.dominant_sideband_level`).
+
+    Parameters
+    ----------
+    spec : DatabaseSpec
+        The sweep (its analysis settings).
+    signal : Signal
+        The case's channels (:func:`gearvib.measure`).
+    pair : GearPair
+        The pair.
+    shaft_hz : float
+        The pinion's nominal shaft frequency [Hz].
+
+    Returns
+    -------
+    dict
+        ``"<channel>.<indicator>"`` (pinion shaft) and ``"<channel>.gear.<indicator>"`` ->
+        value.
+    """
+    from ..signal import analyze_signal, dominant_sideband_level
+
+    out = {}
+    fs = signal.fs
+    f_p = float(shaft_hz)
+    a = spec.data.analysis
+    for name in signal.channels:
+        if name == "tacho":
+            continue
+        x = signal.data[:, signal.index(name)]
+        xc = x - x.mean()
+        out[f"{name}.raw_rms"] = float(np.sqrt(np.mean(x**2)))
+        var = float(np.mean(xc**2))
+        out[f"{name}.raw_kurtosis"] = float(np.mean(xc**4) / var**2) if var > 0 else math.nan
+        for shaft in a.shafts:
+            z = pair.pinion.teeth if shaft == "pinion" else pair.gear.teeth
+            f = f_p if shaft == "pinion" else f_p * pair.pinion.teeth / pair.gear.teeth
+            prefix = f"{name}." if shaft == "pinion" else f"{name}.gear."
+            out[prefix + "sideband_db"] = dominant_sideband_level(
+                x, fs, shaft_hz=f, teeth=z, harmonics=a.harmonics, sidebands=a.sidebands
+            )
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                ga = analyze_signal(x, fs, teeth=z, shaft_hz=f, track_speed=False)
+            for k, v in ga.indicators.items():
+                out[prefix + k] = float(v)
+    return out
+
+
+def _simulate_case(spec: DatabaseSpec, spec_json: str, case):
+    """The case's measured channels (a :class:`~gearvib.io.Signal`) and its simulation's facts."""
+    from .. import gear_errors as ge
+    from ..dynamics import StaticTransmissionError, simulate
+    from ..measurement import measure, parse_sensor
+
+    pair = _pair(spec_json)
+    faults, ms = _mesh(spec_json, json.dumps(case.fault, sort_keys=True, default=str))
+    lab = case.labels
+    kw = _simulation_overrides(spec)
+    rng = np.random.SeedSequence(case.seed).generate_state(3)
+    if lab["grade"] > 0:
+        errs = [
+            ge.GearErrors.from_grade(g, lab["grade"], seed=int(rng[k]))
+            for k, g in enumerate((pair.pinion, pair.gear))
+        ]
+        kw["transmission_error"] = StaticTransmissionError.from_gear_errors(pair, *errs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        resp = simulate(
+            pair,
+            speed_rpm=lab["speed_rpm"],
+            torque=lab["torque"],
+            faults=faults,
+            mesh=ms,
+            duration=spec.duration,
+            fs=spec.fs,
+            oversample=spec.data.record.oversample,
+            **kw,
+        )
+    sensors = [parse_sensor(s) for s in spec.data.measurement.sensors]
+    snr = None if math.isinf(lab["snr_db"]) else lab["snr_db"]
+    sig = measure(resp, sensors, snr_db=snr, tacho=spec.data.measurement.tacho, seed=int(rng[2]))
+    facts = {
+        "replayed": int(resp.metadata.get("replayed_period_samples", 0) or 0),
+        "simulated_s": spec.duration,
+    }
+    return sig, facts
+
+
+def run_case(spec_json: str, index: int, out: str) -> dict:
+    """Run case ``index`` of a spec and commit it to the folder ``out``.
+
+    Parameters
+    ----------
+    spec_json : str
+        The spec (:meth:`DatabaseSpec.to_json`).
+    index : int
+        The case.
+    out : str
+        The database folder.
+
+    Returns
+    -------
+    dict
+        The case's record (labels, indicators, status, error, wall time); no signals.
+    """
+    t0 = time.perf_counter()
+    spec = _spec(spec_json)
+    case = spec.cases()[index]
+    record = {"labels": case.labels, "status": "ok", "error": "", "indicators": {}}
+    signals = None
+    try:
+        sig, facts = _simulate_case(spec, spec_json, case)
+        pair = _pair(spec_json)
+        record["indicators"] = case_indicators(spec, sig, pair, case.labels["speed_rpm"] / 60.0)
+        record.update(facts)
+        signals = np.stack([sig.data[:, sig.index(c)] for c in spec.channels])
+    except Exception as exc:  # a failed case is recorded, the others go on
+        record["status"] = "failed"
+        line = str(exc).splitlines()[0] if str(exc) else ""
+        record["error"] = f"{type(exc).__name__}: {line}"
+        record["traceback"] = traceback.format_exc(limit=6)
+    record["wall_time"] = time.perf_counter() - t0
+    record["pid"] = os.getpid()
+    write_case(out, index, signals, record)
+    record.pop("traceback", None)
+    return record
+
+
+class RunSummary(dict):
+    """What a run did: ``cases``, ``done`` (before this run), ``ran``, ``failed``, ``wall_time``
+    [s], ``simulated_s`` and ``rate`` (simulated seconds per wall-clock second)."""
+
+
+def _init_worker() -> None:
+    os.environ["OMP_NUM_THREADS"] = "1"
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    warnings.simplefilter("ignore")
+
+
+def _pool(workers: int):
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    method = "fork" if sys.platform.startswith("linux") else "spawn"
+    return ProcessPoolExecutor(
+        max_workers=workers, mp_context=mp.get_context(method), initializer=_init_worker
+    )
+
+
+def _dask_client(scheduler: str | None, workers: int):
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    cluster = LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    return Client(cluster), cluster
+
+
+def run_database(
+    spec: DatabaseSpec,
+    out: str | os.PathLike,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    dask: bool = False,
+    retry_failed: bool = False,
+    progress: Callable[[dict], None] | None = None,
+    max_cases: int | None = None,
+) -> RunSummary:
+    """Run the cases of ``spec`` that ``out`` does not hold yet, and write its tables.
+
+    Parameters
+    ----------
+    spec : DatabaseSpec
+        The sweep (:func:`~gearvib.database.load_spec`).
+    out : path
+        The database folder (created; an existing one must hold the same spec).
+    workers : int, optional
+        Processes (default all cores); with ``dask``, the LocalCluster's workers.
+    scheduler : str, optional
+        A Dask scheduler's address (``tcp://host:8786``): the cases run as its tasks.
+    dask : bool
+        Run on a Dask LocalCluster of ``workers`` processes (implied by ``scheduler``).
+    retry_failed : bool
+        Run the failed cases again (by default a failed case stays committed with its error).
+    progress : callable, optional
+        Called with each finished case's record.
+    max_cases : int, optional
+        Stop after this many cases have run (for trials).
+
+    Returns
+    -------
+    RunSummary
+    """
+    import gc
+
+    if workers is None:
+        workers = os.cpu_count() or 1
+    workers = check_integer("workers", workers, 1, 4096)
+    manifest = create_store(out, spec)
+    out = str(Path(out))
+    done = committed(out)
+    skip = {i for i, s in done.items() if s == "ok" or not retry_failed}
+    todo = [c.index for c in spec.cases() if c.index not in skip]
+    if max_cases is not None:
+        todo = todo[: check_integer("max_cases", max_cases, 0, 10**9)]
+    spec_json = spec.to_json()
+    summary = RunSummary(cases=manifest["cases"], done=len(skip), ran=0, failed=0, simulated_s=0.0)
+    t0 = time.perf_counter()
+
+    def finished(record: dict) -> None:
+        summary["ran"] += 1
+        if record["status"] != "ok":
+            summary["failed"] += 1
+        else:
+            summary["simulated_s"] += spec.duration
+        if progress is not None:
+            progress(record)
+
+    if todo and (scheduler or dask):
+        client, cluster = _dask_client(scheduler, workers)
+        try:
+            _run_dask(client, spec_json, todo, out, finished, workers)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    elif todo and workers == 1:
+        from ..dynamics.simulation import warmup
+
+        warmup()
+        for i in todo:
+            finished(run_case(spec_json, i, out))
+    elif todo:
+        from ..dynamics.simulation import warmup
+
+        warmup()  # compiled once here; forked workers inherit the loaded kernels
+        gc.collect()
+        _run_local(spec_json, todo, out, finished, workers)
+    from .store import collect
+
+    collect(out)
+    summary["wall_time"] = time.perf_counter() - t0
+    summary["rate"] = summary["simulated_s"] / summary["wall_time"] if summary["ran"] else 0.0
+    return summary
+
+
+def _run_local(spec_json, todo, out, finished, workers) -> None:
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    pool = _pool(workers)
+    pending = iter(todo)
+    running = set()
+    try:
+        for i in pending:  # a bounded window of submitted cases: the driver's memory stays flat
+            running.add(pool.submit(run_case, spec_json, i, out))
+            if len(running) >= 4 * workers:
+                finished_now, running = wait(running, return_when=FIRST_COMPLETED)
+                for f in finished_now:
+                    finished(f.result())
+        for f in list(running):
+            finished(f.result())
+            running.discard(f)
+    except BaseException:
+        # stopped (Ctrl-C) or failed: the cases not started are dropped; those committed stay
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _run_dask(client, spec_json, todo, out, finished, workers) -> None:
+    from distributed import as_completed
+
+    window = max(4 * workers, 8)
+    pending = iter(todo)
+    first = [i for _, i in zip(range(window), pending, strict=False)]
+    futures = client.map(run_case, [spec_json] * len(first), first, [out] * len(first), pure=False)
+    seq = as_completed(futures)
+    for f in seq:
+        finished(f.result())
+        f.release()
+        nxt = next(pending, None)
+        if nxt is not None:
+            seq.add(client.submit(run_case, spec_json, nxt, out, pure=False))

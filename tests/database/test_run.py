@@ -1,0 +1,177 @@
+"""Running a database: the same arrays whatever the workers, resumable, failures recorded."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gearvib.database as gdb
+from gearvib.database import store
+from gearvib.errors import ParameterError
+
+
+def _arrays(folder):
+    ds = gdb.open(folder)
+    return ds["signals"].values, ds["case"].values
+
+
+def _indicators(folder):
+    df = store._table(Path(folder))
+    return df.drop(columns=["wall_time", "pid"]).sort_values("case").reset_index(drop=True)
+
+
+def test_a_case_is_simulated_measured_and_labelled(small_db, small_spec):
+    ds = gdb.open(small_db)
+    assert ds["signals"].dims == ("case", "channel", "sample")
+    assert ds["signals"].shape == (4, 2, 5120)
+    assert list(ds["channel"].values) == ["acc_pinion_y", "acc_gear_x"]
+    assert ds["time"].values[1] == pytest.approx(1 / 25600)
+    assert list(ds["fault_type"].values) == ["healthy", "crack", "crack", "pitting"]
+    x = ds["signals"].values
+    assert np.all(np.isfinite(x)) and np.all(x.std(axis=2) > 0)
+    # the stored signal is the case's measured channel (float32): rerun case 2 here
+    spec_json = small_spec.to_json()
+    from gearvib.database.runner import _simulate_case
+
+    sig, _ = _simulate_case(small_spec, spec_json, small_spec.cases()[2])
+    np.testing.assert_array_equal(x[2, 0], sig.data[:, 0].astype(np.float32))
+    # the indicators are in the table and as coordinates
+    df = store._table(Path(small_db))
+    assert (df["status"] == "ok").all()
+    assert df["acc_pinion_y.raw_rms"].to_numpy() == pytest.approx(
+        np.sqrt(np.mean(x[:, 0].astype(float) ** 2, axis=1)), rel=1e-5
+    )
+    assert float(ds["acc_pinion_y.FM4"][0]) > 0
+    manifest = json.loads((small_db / "manifest.json").read_text())
+    assert manifest["spec_key"] == small_spec.key and manifest["gearvib_version"]
+
+
+def test_two_workers_give_the_same_arrays_as_one(small_db, small_spec, tmp_path):
+    out = tmp_path / "two"
+    summary = gdb.run(small_spec, out, workers=2)
+    assert summary["ran"] == 4 and summary["failed"] == 0
+    a, ca = _arrays(small_db)
+    b, cb = _arrays(out)
+    np.testing.assert_array_equal(ca, cb)
+    np.testing.assert_array_equal(a, b)
+    i, j = _indicators(small_db), _indicators(out)
+    assert i.equals(j)
+
+
+def test_a_rerun_repeats_no_finished_case(small_spec, small_db, tmp_path):
+    out = tmp_path / "resumed"
+    first = gdb.run(small_spec, out, workers=1, max_cases=2)
+    assert first["ran"] == 2
+    stamps = {p.name: p.stat().st_mtime_ns for p in (out / "cases").glob("*.json")}
+    second = gdb.run(small_spec, out, workers=1)
+    assert second["done"] == 2 and second["ran"] == 2
+    for name, t in stamps.items():  # the finished cases were not written again
+        assert (out / "cases" / name).stat().st_mtime_ns == t
+    third = gdb.run(small_spec, out, workers=1)
+    assert third["ran"] == 0
+    np.testing.assert_array_equal(_arrays(out)[0], _arrays(small_db)[0])
+
+
+def test_a_folder_of_another_spec_is_refused(small_db, small_tables):
+    other = gdb.parse_spec({**small_tables, "seed": 8})
+    with pytest.raises(ParameterError, match="another spec"):
+        gdb.run(other, small_db, workers=1)
+
+
+def test_a_failed_case_is_recorded_and_the_others_go_on(small_spec, tmp_path, monkeypatch):
+    from gearvib.database import runner as run_module
+
+    real = run_module._simulate_case
+
+    def flaky(spec, spec_json, case):
+        if case.index == 1:
+            raise RuntimeError("the solver gave up\nsecond line")
+        return real(spec, spec_json, case)
+
+    monkeypatch.setattr(run_module, "_simulate_case", flaky)
+    out = tmp_path / "flaky"
+    summary = gdb.run(small_spec, out, workers=1)
+    assert summary["ran"] == 4 and summary["failed"] == 1
+    df = store._table(out)
+    bad = df[df["status"] != "ok"]
+    assert list(bad["case"]) == [1]
+    assert bad["error"].iloc[0] == "RuntimeError: the solver gave up"
+    assert len(gdb.open(out)["case"]) == 3  # only the good ones
+    assert len(gdb.open(out, failed=True)["case"]) == 4
+    # a rerun leaves it, --retry-failed runs it again
+    monkeypatch.setattr(run_module, "_simulate_case", real)
+    assert gdb.run(small_spec, out, workers=1)["ran"] == 0
+    again = gdb.run(small_spec, out, workers=1, retry_failed=True)
+    assert again["ran"] == 1 and again["failed"] == 0
+    assert len(gdb.open(out)["case"]) == 4
+
+
+def test_a_killed_run_resumes_with_every_case_once_and_identical(tmp_path, small_tables):
+    """SIGKILL to the whole run (driver and workers) mid-sweep, then the same command again."""
+    spec = {**small_tables, "name": "kill", "sampling": {"repeats": 4}}
+    spec["operating"] = {**small_tables["operating"], "grade": [6]}  # errors on both gears: stepped
+    path = tmp_path / "kill.toml"
+    path.write_text(_toml(spec))
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "gearvib", "database", "run", str(path), "--out", str(out),
+           "--workers", "2"]  # fmt: skip
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    proc = subprocess.Popen(
+        cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env
+    )
+    n_total = 16
+    deadline = time.monotonic() + 240
+    killed_at = None
+    while time.monotonic() < deadline and proc.poll() is None:
+        n = len(list((out / "cases").glob("*.json"))) if (out / "cases").is_dir() else 0
+        if n >= 2:
+            os.killpg(proc.pid, signal.SIGKILL)
+            killed_at = n
+            break
+        time.sleep(0.01)
+    proc.wait(timeout=60)
+    assert killed_at is not None, proc.stderr.read().decode()[-2000:]
+    time.sleep(0.5)  # nothing is left running that writes
+    after_kill = sorted((out / "cases").glob("*.json"))
+    assert 2 <= len(after_kill) < n_total
+    # what was committed before the kill is whole: compare it with an uninterrupted run
+    ref = tmp_path / "reference"
+    gdb.run(gdb.load_spec(path), ref, workers=1)
+    ref_x = gdb.open(ref)["signals"].values
+    partial = gdb.open(out)
+    np.testing.assert_array_equal(partial["signals"].values, ref_x[partial["case"].values])
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert f"{len(after_kill)} already done" in done.stdout
+    recs = sorted(int(p.stem) for p in (out / "cases").glob("*.json"))
+    assert recs == list(range(n_total))
+    np.testing.assert_array_equal(gdb.open(out)["signals"].values, ref_x)
+    assert _indicators(out).equals(_indicators(ref))
+    shutil.rmtree(ref)
+
+
+def _toml(d: dict, prefix: str = "") -> str:
+    lines, tables, arrays = [], [], []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and isinstance(v[0], dict):
+            arrays.append((k, v))
+        else:
+            lines.append(f"{k} = {json.dumps(v)}")
+    out = "\n".join(lines) + "\n"
+    for k, v in tables:
+        out += f"[{prefix}{k}]\n" + _toml(v)
+    for k, items in arrays:
+        for item in items:
+            out += f"[[{prefix}{k}]]\n" + _toml(item)
+    return out

@@ -1,0 +1,127 @@
+"""Sweep specs: the cases they list, their labels and seeds, and the errors of a wrong spec."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gearvib.database import PRESETS, load_spec, parse_spec
+from gearvib.errors import ParameterError
+
+
+def test_grid_crosses_every_list(small_spec):
+    spec = parse_spec(
+        {
+            "operating": {
+                "speed": ["1500rpm", "1800rpm"],
+                "torque": [10, 20],
+                "grade": ["ideal", 6],
+            },
+            "sampling": {"repeats": 2},
+            "faults": [{"type": "healthy"}, {"type": "crack", "values": ["0.5mm", "1mm", "3mm"]}],
+        }
+    )
+    cases = spec.cases()
+    assert len(cases) == (1 + 3) * 2 * 2 * 2 * 2
+    assert [c.index for c in cases] == list(range(len(cases)))
+    labels = [c.labels for c in cases]
+    depths = sorted({lab["severity"] for lab in labels if lab["fault_type"] == "crack"})
+    assert depths == pytest.approx([0.5e-3, 1e-3, 3e-3])
+    assert {lab["speed_rpm"] for lab in labels} == {1500.0, 1800.0}
+    assert {lab["grade"] for lab in labels} == {-1, 6}
+    # every case has its own seed, from the spec's seed and its index only
+    seeds = [c.seed for c in cases]
+    assert len(set(seeds)) == len(seeds)
+    again = parse_spec({**spec.data.model_dump(), "seed": spec.data.seed})
+    assert [c.seed for c in again.cases()] == seeds
+    other = parse_spec({**spec.data.model_dump(), "seed": spec.data.seed + 1})
+    assert [c.seed for c in other.cases()] != seeds
+
+
+def test_latin_hypercube_fills_each_stratum_once():
+    n = 16
+    spec = parse_spec(
+        {
+            "seed": 3,
+            "sampling": {"method": "lhs", "samples": n},
+            "operating": {"speed": "1200rpm..1800rpm", "torque": ["20N*m"]},
+            "faults": [{"type": "crack", "range": ["0.5mm", "3mm"]}],
+        }
+    )
+    labels = [c.labels for c in spec.cases()]
+    assert len(labels) == n
+    depth = np.array([lab["severity"] for lab in labels])
+    rpm = np.array([lab["speed_rpm"] for lab in labels])
+    assert depth.min() >= 0.5e-3 and depth.max() <= 3e-3
+    assert rpm.min() >= 1200 and rpm.max() <= 1800
+    # one point in each of the n strata of each dimension
+    for x, lo, hi in ((depth, 0.5e-3, 3e-3), (rpm, 1200.0, 1800.0)):
+        strata = np.floor((x - lo) / (hi - lo) * n).astype(int)
+        assert sorted(strata) == list(range(n))
+
+
+def test_the_reference_preset_is_the_studys_table3():
+    spec = load_spec("reference-table3")
+    rows = [(c.labels["fault_type"], c.labels["severity"]) for c in spec.cases()]
+    assert rows[0] == ("healthy", 0.0)
+    assert [s for k, s in rows if k == "crack"] == pytest.approx([0.5e-3, 1.5e-3, 3e-3])
+    assert [s for k, s in rows if k == "pitting"] == pytest.approx([0.05, 0.15, 0.30])
+    assert "reference-table3" in PRESETS
+    # a spec may start from the preset and override a table
+    more = parse_spec({"preset": "reference-table3", "operating": {"torque": [10, 20]}})
+    assert len(more) == 2 * len(spec)
+
+
+def test_labels_carry_every_parameter(small_spec):
+    lab = small_spec.cases()[2].labels
+    assert lab["fault_type"] == "crack" and lab["severity_field"] == "depth"
+    assert lab["severity"] == pytest.approx(2e-3) and lab["severity_display"] == "2 mm"
+    assert lab["fault_gear"] == "pinion" and lab["fault_tooth"] == 0
+    assert lab["speed_rpm"] == 1800.0 and lab["torque"] == 20.0
+    assert lab["snr_db"] == 30.0 and lab["grade"] == -1
+    assert '"angle": 0.785398' in lab["fault"]
+    assert small_spec.channels == ["acc_pinion_y", "acc_gear_x"]
+    assert small_spec.samples == 5120
+
+
+@pytest.mark.parametrize(
+    "data, name",
+    [
+        ({"operating": {"speeds": ["1800rpm"]}}, "key operating.speeds"),
+        ({"colour": "red"}, "key colour"),
+        ({"faults": [{"type": "scuffing"}]}, "faults[0].type"),
+        ({"faults": [{"type": "crack", "values": ["1mm", "10mm"]}]}, "faults[0].values[1]"),
+        ({"faults": [{"type": "pitting", "values": ["150%"]}]}, "faults[0].values[0]"),
+        ({"faults": [{"type": "crack", "values": ["1mm"], "colour": 2}]}, "crack.colour"),
+        ({"faults": [{"type": "crack"}]}, "faults[0].values"),
+        ({"faults": [{"type": "crack", "range": ["1mm", "2mm"]}]}, "faults[0].range"),
+        ({"operating": {"speed": "1000rpm..1800rpm"}}, "operating.speed"),
+        ({"operating": {"grade": [14]}}, "operating.grade[0]"),
+        ({"operating": {"noise_snr": ["loud"]}}, "operating.noise_snr[0]"),
+        ({"measurement": {"sensors": ["roof-z"]}}, "measurement.sensors[0]"),
+        ({"sampling": {"method": "sobol"}}, "sampling.method"),
+        ({"preset": "table9"}, "preset"),
+        ({"record": {"duration": "0s"}}, "record.duration"),
+    ],
+)
+def test_a_wrong_spec_names_what_is_wrong(data, name):
+    with pytest.raises(ParameterError) as err:
+        parse_spec(data, source="spec.toml")
+    msg = str(err.value)
+    assert name in msg and msg.startswith("spec.toml: "), msg
+    assert "\n" not in msg
+
+
+def test_a_spec_file_is_read_and_its_faults_checked(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('name = "x"\n[[faults]]\ntype = "crack"\nvalues = ["1mm"]\nangle = "30deg"\n')
+    spec = load_spec(f)
+    assert spec.name == "x" and len(spec) == 1
+    assert math.isclose(float(spec.cases()[0].labels["severity"]), 1e-3)
+    f.write_text("name = \n")
+    with pytest.raises(ParameterError, match="valid TOML"):
+        load_spec(f)
+    with pytest.raises(ParameterError, match="existing TOML file or a preset"):
+        load_spec(tmp_path / "missing.toml")
