@@ -7,6 +7,7 @@ import json
 import os
 import platform
 import re
+import time
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -49,3 +50,27 @@ def record(name: str, data: dict, markdown: str) -> None:
         pattern.sub(block, text) if pattern.search(text) else text.rstrip() + "\n\n" + block + "\n"
     )
     readme.write_text(text)
+
+
+def machine_parallelism(workers: int) -> float:
+    """Speed-up of a trivial GIL-free numba loop on ``workers`` threads (1.0: no free core)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import numba as nb
+
+    @nb.njit(nogil=True)
+    def spin(n):
+        s = 0.0
+        for i in range(n):
+            s += (i % 7) * 1e-9
+        return s
+
+    spin(10)
+    n = 100_000_000
+    t0 = time.perf_counter()
+    spin(n)
+    one = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(workers) as pool:
+        list(pool.map(spin, [n] * workers))
+    return workers * one / (time.perf_counter() - t0)

@@ -40,7 +40,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _record import record  # noqa: E402
+from _record import machine_parallelism, record  # noqa: E402
 
 import gearvib as gv  # noqa: E402
 from gearvib.dynamics import integrate as itg  # noqa: E402
@@ -71,30 +71,6 @@ def _jit_times() -> dict:
             ).stdout.split()[-1]
         )
     return {"compile_s": cold, "cached_load_s": warm}
-
-
-def _machine_parallelism(workers: int) -> float:
-    """Speed-up of a trivial GIL-free numba loop on ``workers`` threads (1.0: no free core)."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    import numba as nb
-
-    @nb.njit(nogil=True)
-    def spin(n):
-        s = 0.0
-        for i in range(n):
-            s += (i % 7) * 1e-9
-        return s
-
-    spin(10)
-    n = 100_000_000
-    t0 = time.perf_counter()
-    spin(n)
-    one = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    with ThreadPoolExecutor(workers) as pool:
-        list(pool.map(spin, [n] * workers))
-    return workers * one / (time.perf_counter() - t0)
 
 
 def _dte(pair, q):
@@ -198,7 +174,7 @@ def main() -> None:
     batch_direct = len(batch_cases) / min(runs)
     itg.USE_STEP_MAPS = True
 
-    parallelism = _machine_parallelism(os.cpu_count() or 1)
+    parallelism = machine_parallelism(os.cpu_count() or 1)
     meta = simulate(pair, mesh=healthy, duration=1.0).metadata
     ok_time = all(t <= TARGET_TIME for t in speed.values())
     ok_acc = all(a["error"] <= 1e-3 for a in accuracy.values())

@@ -21,7 +21,14 @@ import typer
 
 from ..errors import GearvibError, values_with_units
 
-COMMAND_MODULES: tuple[str, ...] = ("stiffness", "analyze", "simulate", "info", "calibrate", "database")
+COMMAND_MODULES: tuple[str, ...] = (
+    "stiffness",
+    "analyze",
+    "simulate",
+    "info",
+    "calibrate",
+    "database",
+)
 
 #: Optional dependencies (top-level module names) -> the extra of gearvib that installs them.
 OPTIONAL_DEPENDENCIES: dict[str, str] = {

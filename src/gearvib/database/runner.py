@@ -196,7 +196,10 @@ def run_case(spec_json: str, index: int, out: str) -> dict:
     record = {"labels": case.labels, "status": "ok", "error": "", "indicators": {}}
     signals = None
     try:
-        sig, facts = _simulate_case(spec, spec_json, case)
+        if os.getpid() != _DRIVER_PID or _in_dask_worker():  # a pool's or a cluster's worker
+            _limit_this_process()
+        with _one_thread():
+            sig, facts = _simulate_case(spec, spec_json, case)
         pair = _pair(spec_json)
         record["indicators"] = case_indicators(spec, sig, pair, case.labels["speed_rpm"] / 60.0)
         record.update(facts)
@@ -218,10 +221,49 @@ class RunSummary(dict):
     [s], ``simulated_s`` and ``rate`` (simulated seconds per wall-clock second)."""
 
 
+_LIMITED = {"on": False}
+#: The process that imported this module first: cases it runs itself limit BLAS only around
+#: the run; any other process running :func:`run_case` is a worker.
+_DRIVER_PID = os.getpid()
+
+
+def _one_thread():
+    """BLAS on one thread while cases run: the cases are the parallelism (and a small LAPACK call
+    on a busy machine's many threads can cost hundreds of milliseconds). Set once per worker
+    process (:func:`_init_worker`, or the first case a Dask worker runs); around the loop for a
+    run in the caller's process."""
+    import contextlib
+
+    if _LIMITED["on"]:
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(1)
+
+
+def _in_dask_worker() -> bool:
+    if "distributed" not in sys.modules:
+        return False
+    try:
+        sys.modules["distributed"].get_worker()
+    except ValueError:
+        return False
+    return True
+
+
+def _limit_this_process() -> None:
+    if not _LIMITED["on"]:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(1)
+        _LIMITED["on"] = True
+
+
 def _init_worker() -> None:
     os.environ["OMP_NUM_THREADS"] = "1"
     os.environ["NUMBA_NUM_THREADS"] = "1"
     warnings.simplefilter("ignore")
+    _limit_this_process()
 
 
 def _pool(workers: int):
@@ -318,8 +360,13 @@ def run_database(
         from ..dynamics.simulation import warmup
 
         warmup()
-        for i in todo:
-            finished(run_case(spec_json, i, out))
+        with _one_thread():
+            _LIMITED["on"], was = True, _LIMITED["on"]
+            try:
+                for i in todo:
+                    finished(run_case(spec_json, i, out))
+            finally:
+                _LIMITED["on"] = was
     elif todo:
         from ..dynamics.simulation import warmup
 

@@ -38,6 +38,8 @@ Hairer, E., Norsett, S. P., & Wanner, G. (1993). *Solving Ordinary Differential 
 
 from __future__ import annotations
 
+import collections
+import hashlib
 import math
 
 import numpy as np
@@ -243,6 +245,10 @@ def make_schedule(
 
 #: Singular values of the transmission error's point matrix kept, relative to the largest.
 STE_RANK_TOLERANCE = 1e-14
+#: Bases kept (:func:`ste_basis`): they depend on the orders and the step points only, so the
+#: cases of a sweep at one speed (errors of other seeds, other faults' amplitudes) share one.
+STE_CACHE_SIZE = 8
+_STE_BASES: collections.OrderedDict = collections.OrderedDict()
 
 
 def ste_basis(schedule: Schedule, amplitude, order, teeth: float) -> kn.SteBasis:
@@ -262,17 +268,19 @@ def ste_basis(schedule: Schedule, amplitude, order, teeth: float) -> kn.SteBasis
     SteBasis
         B and V of ``W = B V`` (the truncated singular value decomposition of
         ``W[j, p] = exp(i o_j z1 u_p)``, singular values below :data:`STE_RANK_TOLERANCE` of the
-        largest dropped), cached on the schedule.
+        largest dropped), cached by the orders and the points (the last
+        :data:`STE_CACHE_SIZE`).
     """
     order = np.ascontiguousarray(order, dtype=float)
     amplitude = np.asarray(amplitude, dtype=float)
     if order.size == 0:
         return kn.NO_STE
-    key = (order.tobytes(), float(teeth))
-    cache = schedule.__dict__.setdefault("_ste_bases", {})
-    if key in cache:
-        return cache[key]
     pts = np.append(schedule.phi0, schedule.phi0[-1] + schedule.dphi[-1])
+    key = hashlib.sha256(order.tobytes() + pts.tobytes() + np.float64(teeth).tobytes()).digest()
+    cache = _STE_BASES
+    if key in cache:
+        cache.move_to_end(key)
+        return cache[key]
     w = np.exp(1j * np.outer(order * float(teeth), pts))
     # W^T = Q R, then the SVD of the small R^T: W = U S (V'^H Q^T)
     qm, rm = np.linalg.qr(w.T)
@@ -285,6 +293,8 @@ def ste_basis(schedule: Schedule, amplitude, order, teeth: float) -> kn.SteBasis
         np.ascontiguousarray(v.imag),
     )
     cache[key] = basis
+    while len(cache) > STE_CACHE_SIZE:
+        cache.popitem(last=False)
     return basis
 
 

@@ -2,7 +2,8 @@
 
 The orchestrator: mesh stiffness (faults included) -> assembled model (:mod:`.model`) -> step
 grid (:mod:`.integrate`) -> start and settling (:mod:`.steady`) -> compiled integration recorded
-at ``fs`` (:mod:`.recording`) -> derived signals and metadata. Both entry points,
+at ``fs`` (:mod:`.recording`; a steady linear case integrates one period of its samples and
+repeats it, :data:`REPLAY`) -> derived signals and metadata. Both entry points,
 :func:`simulate` (a gear pair) and :func:`simulate_model` (an assembled model), check the run's
 options once, in :func:`check_run_options`, before any work.
 """
@@ -15,6 +16,7 @@ import math
 import time
 import warnings
 from collections.abc import Sequence
+from fractions import Fraction
 
 import numpy as np
 
@@ -23,6 +25,7 @@ from ..examples import reference_pair
 from ..geometry import GearPair
 from ..stiffness import MeshStiffness, mesh_stiffness
 from ..stiffness.faults import as_faults
+from . import _kernels as kn
 from . import recording
 from .integrate import (
     DEFAULT_STEP_FACTOR,
@@ -63,6 +66,21 @@ MAX_OUTPUT_BYTES = 8 * 2**30
 #: Arrays of n_samples per DOF a response holds at its peak (displacement, velocity,
 #: acceleration, the recording's buffers, the xarray copy and the encoded file).
 OUTPUT_ARRAYS_PER_DOF = 10  # measured: 6.2 GB at 10.2 M samples of 6 DOFs
+
+#: Replay the steady response of a linear model at constant speed and load from the periodic
+#: start: integrate one period of the recorded samples (plus the start's decay) and repeat it
+#: (see :func:`simulate`); False: always integrate the whole record.
+REPLAY = True
+#: Decay of the slowest mode that the record integrates before the period it repeats starts
+#: (the periodic start is the steady state to about 1e-7 of a state's range only).
+REPLAY_DECAY = 1e-6
+#: Largest change of a state over the repeated period, relative to its range (as the
+#: periodicity error), for the repetition to stand in for the integration; beyond it the whole
+#: record is integrated.
+REPLAY_TOLERANCE = 1e-9
+#: Largest denominator of the speed [rpm], the sampling rate [Hz] and the stiffness period
+#: [revolutions] taken as exact fractions (1733.3 rpm is 17333/10).
+REPLAY_DENOMINATOR = 10**6
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -275,6 +293,22 @@ def simulate(
 ) -> Response:
     """Simulate the vibration of a gear pair at a speed and load, constant or varying.
 
+    The cost of a steady case follows its stiffness period, not its duration. A linear model
+    (no backlash, no tip relief or extended contact) at a constant speed and load, from the
+    periodic start and without a transmission error longer than the stiffness period, responds
+    with the stiffness period T (``occurrences`` mesh periods); its samples repeat after the
+    smallest whole number of periods T that is a whole number L of samples, found exactly from
+    the speed [rpm], ``fs`` [Hz] and T [revolutions] as fractions (for the study's pair at
+    1800 rpm and 51.2 kHz, 3 revolutions are 5120 samples). When L is at most half the record,
+    the first samples are integrated until the slowest mode of the start's error has decayed by
+    1e-6, then one period of L samples, which is repeated to the record's end; the mesh signals
+    are then derived from the whole record as usual. The repeated period is checked: a state
+    that changes over it by more than 1e-9 of its range has the whole record integrated. The
+    record is the integrated one to rounding (5e-11 of a channel's range on the study's pair);
+    ``metadata["replayed_period_samples"]`` is L (0 when integrated) and
+    ``metadata["replayed_from_sample"]`` the first sample repeated.
+    ``gearvib.dynamics.simulation.REPLAY = False`` integrates every record.
+
     Parameters
     ----------
     pair : GearPair, optional
@@ -486,6 +520,9 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         margin = math.ceil((half + 2.0) / (factor * fs) / t_mesh + 1e-9)
     ste = model.parameters.transmission_error
     revs = int(getattr(model.mesh_stiffness, "revolutions", 1) or 1)
+    # a transmission error longer than the stiffness period (the hunting period of two gears'
+    # errors): the start is settled, not periodic
+    aperiodic = ste is not None and revs % _ste_period(ste, model.pair.pinion.teeth) != 0
     plan = plan_start(
         model,
         sched,
@@ -493,11 +530,20 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         settle=opt.settle,
         settle_tolerance=opt.settle_tolerance,
         margin=margin,
-        # a transmission error longer than the stiffness period (the hunting period of two
-        # gears' errors): the start is settled, not periodic
-        aperiodic=ste is not None and revs % _ste_period(ste, model.pair.pinion.teeth) != 0,
+        aperiodic=aperiodic,
     )
     args = kernel_args(model)
+    replay = None
+    if (
+        REPLAY
+        and profiles is None
+        and isinstance(opt.start, str)
+        and opt.start == "periodic"
+        and not aperiodic
+        and args.backlash == kn.LINEAR
+        and not mesh.gapped
+    ):
+        replay = _replay_plan(model, fs, n_out)
     x = plan.x
     n_rec = math.ceil((n_out / fs + 2 * margin * t_mesh) / t_mesh) + 2
     maps = maps_for(model, sched, args, plan.mc_start - plan.mc0 + n_rec)
@@ -516,10 +562,18 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
             t_end=t_out0 + n_out / fs + (margin + 6) * t_lead,
         )
     marks = (plan.mc_rec, plan.mc_rec + nocc)
-    out, states = recording.record(
-        model, sched, x, args, plan.mc_start, t_out0, n_out, fs, factor, marks, maps=maps,
-        clock=clock,
-    )  # fmt: skip
+    out = None
+    if replay is not None:
+        out, states = _record_replayed(
+            model, sched, x, args, plan, t_out0, opt, marks, maps, replay
+        )
+        if out is None:  # the period did not repeat to REPLAY_TOLERANCE: integrate it all
+            replay = None
+    if out is None:
+        out, states = recording.record(
+            model, sched, x, args, plan.mc_start, t_out0, n_out, fs, factor, marks, maps=maps,
+            clock=clock,
+        )  # fmt: skip
     if not np.all(np.isfinite(out)):
         raise GearvibError("the integration produced non-finite output")
     q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
@@ -539,6 +593,8 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         plan.mc_rec * mesh.mesh_angle,
     )  # fmt: skip
     meta = _metadata(model, sched, opt, plan, maps, periodicity)
+    meta["replayed_period_samples"] = 0 if replay is None else replay.period
+    meta["replayed_from_sample"] = 0 if replay is None else replay.start
     if clock is not None:
         meta.update(_varying_metadata(profiles, angle, speed, time_, model.pair.pinion.teeth))
     meta["wall_time"] = time.perf_counter() - t_wall
@@ -554,6 +610,93 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         model=model,
         **signals,
     )
+
+
+@dataclasses.dataclass(frozen=True)
+class _Replay:
+    """How a steady record is replayed: ``samples`` integrated, the last ``period`` of them
+    (from sample ``start``, mesh period ``mc_offset`` of the recording) repeated; they span
+    ``mesh_periods`` mesh periods."""
+
+    samples: int
+    period: int
+    start: int
+    mc_offset: int
+    mesh_periods: int
+
+
+def _exact(x: float) -> Fraction | None:
+    """``x`` as a fraction of denominator at most :data:`REPLAY_DENOMINATOR` when it is one to
+    rounding (a few ulp), else None."""
+    r = Fraction(x).limit_denominator(REPLAY_DENOMINATOR)
+    return r if abs(float(r) - x) <= 8 * math.ulp(x) else None
+
+
+def _replay_plan(model: DynamicModel, fs: float, n_out: int) -> _Replay | None:
+    """The replay of the steady response of a linear model at constant speed and load from the
+    periodic start, or None when it does not pay or the record does not repeat in whole
+    samples.
+
+    The response repeats with the stiffness period, ``occurrences`` mesh periods; its samples
+    at k / fs after the smallest whole number p of stiffness periods that is a whole number L of
+    samples, found exactly from the speed [rpm], fs [Hz] and the stiffness period [revolutions]
+    as fractions. The record integrates the first samples until the slowest mode of the start's
+    error has decayed by :data:`REPLAY_DECAY` (whole mesh periods) and one period of L samples
+    after them, which it then repeats; only when L is at most half the record and the samples
+    integrated fewer than the record's.
+    """
+    mesh = model.mesh
+    nocc = mesh.occurrences
+    rpm = _exact(model.omega * 60.0 / (2 * math.pi))
+    rate = _exact(float(fs))
+    revs = _exact(nocc * mesh.mesh_angle / (2 * math.pi))  # revolutions of a stiffness period
+    if rpm is None or rate is None or revs is None or rpm <= 0:
+        return None
+    per_period = revs * 60 * rate / rpm  # samples in a stiffness period
+    periods, period = per_period.denominator, per_period.numerator
+    if 2 * period > n_out:
+        return None
+    ste = model.parameters.transmission_error
+    if ste is not None and (periods * revs / ste.period_revolutions).denominator != 1:
+        return None  # pragma: no cover - an aperiodic error is not replayed (plan_start)
+    sigma = model.decay_rate()
+    if not sigma > 0:
+        return None
+    t_mesh = mesh.mesh_angle / model.omega
+    t_decay = 0.0 if math.isinf(sigma) else math.log(1.0 / REPLAY_DECAY) / sigma
+    mc_offset = math.ceil(t_decay / t_mesh - 1e-9)
+    start = math.ceil(mc_offset * per_period / nocc)  # the first sample from that mesh period
+    if start + period >= n_out:
+        return None
+    return _Replay(
+        samples=start + period,
+        period=period,
+        start=start,
+        mc_offset=mc_offset,
+        mesh_periods=periods * nocc,
+    )
+
+
+def _record_replayed(model, sched, x, args, plan, t_out0, opt: RunOptions, marks, maps, replay):
+    """Record the samples of a replay (:func:`_replay_plan`) from state ``x`` (left as it was)
+    and lay the record out by repeating its last period; (None, None) when the state changed by
+    more than :data:`REPLAY_TOLERANCE` over that period (the record is then integrated)."""
+    n = model.n
+    a = plan.mc_rec + replay.mc_offset
+    b = a + replay.mesh_periods
+    rec, states = recording.record(
+        model, sched, x.copy(), args, plan.mc_start, t_out0, replay.samples, opt.fs, opt.factor,
+        (*marks, a, b), maps=maps,
+    )  # fmt: skip
+    if not np.all(np.isfinite(rec)):
+        return rec, states  # reported as the integration's
+    change = _periodicity_error(rec[:, :n], rec[:, n : 2 * n], states.get(a), states.get(b))
+    if not change <= REPLAY_TOLERANCE:
+        return None, None
+    out = np.empty((opt.n_out, 3 * n))
+    out[: replay.start] = rec[: replay.start]
+    out[replay.start :] = np.resize(rec[replay.start :], (opt.n_out - replay.start, 3 * n))
+    return out, states
 
 
 def _periodicity_error(q, qd, x_start, x_period) -> float:
