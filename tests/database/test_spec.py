@@ -125,3 +125,13 @@ def test_a_spec_file_is_read_and_its_faults_checked(tmp_path):
         load_spec(f)
     with pytest.raises(ParameterError, match="existing TOML file or a preset"):
         load_spec(tmp_path / "missing.toml")
+
+
+def test_the_example_spec_is_valid():
+    from pathlib import Path
+
+    spec = load_spec(Path(__file__).parents[2] / "examples" / "sweep.toml")
+    assert len(spec) == 2 * 2 * 7
+    assert spec.channels == ["acc_pinion_y", "acc_gear_x"]
+    # the cases of one gearbox are consecutive
+    assert [c.labels["repeat"] for c in spec.cases()] == [0] * 14 + [1] * 14

@@ -208,17 +208,23 @@ def _table3_text(t) -> str:
 
 def _summary_text(t) -> str:
     names = [c.removesuffix(" mean") for c in t.columns if c.endswith(" mean")]
-    head = f"{'fault':<9} {'severity':<10} {'cases':>5} {'failed':>6}  " + " ".join(
-        f"{n:>18}" for n in names
+    spread = t[[f"{n} std" for n in names]].notna().to_numpy().any()
+    width = 20 if spread else 11
+
+    def cell(m, s) -> str:
+        text = _fmt(m, ".4g")
+        if spread:
+            text += " +- " + (_fmt(s, ".2g") if s == s else "-")
+        return f"{text:>{width}}"
+
+    head = f"{'fault':<9} {'severity':<9} {'cases':>5} {'failed':>6} " + " ".join(
+        f"{n.removeprefix('raw_'):>{width}}" for n in names
     )
     lines = [head, "-" * len(head)]
     for (kind, sev), r in t.iterrows():
-        cells = []
-        for n in names:
-            m, s = r[f"{n} mean"], r[f"{n} std"]
-            cells.append(f"{_fmt(m, '.4g'):>10} +- {_fmt(s, '.2g'):<4}")
+        cells = [cell(r[f"{n} mean"], r[f"{n} std"]) for n in names]
         lines.append(
-            f"{kind:<9} {sev:<10} {int(r['cases']):>5} {int(r['failed']):>6}  " + " ".join(cells)
+            f"{kind:<9} {sev:<9} {int(r['cases']):>5} {int(r['failed']):>6} " + " ".join(cells)
         )
     return "\n".join(lines)
 

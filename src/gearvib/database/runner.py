@@ -63,6 +63,23 @@ def _mesh(spec_json: str, fault_json: str):
     return faults, ms
 
 
+@functools.lru_cache(maxsize=8)
+def _gearbox_errors(spec_json: str, grade: int, repeat: int):
+    """The transmission error of both gears' errors of one gearbox: the same for every fault of
+    a repeat (a fault's effect is read against the same gears), drawn anew for each repeat."""
+    from .. import gear_errors as ge
+    from ..dynamics import StaticTransmissionError
+
+    pair = _pair(spec_json)
+    seed = _spec(spec_json).data.seed
+    rng = np.random.SeedSequence([seed, grade, repeat]).generate_state(2)
+    errs = [
+        ge.GearErrors.from_grade(g, grade, seed=int(rng[k]))
+        for k, g in enumerate((pair.pinion, pair.gear))
+    ]
+    return StaticTransmissionError.from_gear_errors(pair, *errs)
+
+
 def _simulation_overrides(spec: DatabaseSpec) -> dict:
     from ..units import parse_quantity
 
@@ -135,21 +152,15 @@ def case_indicators(spec: DatabaseSpec, signal, pair, shaft_hz: float) -> dict:
 
 def _simulate_case(spec: DatabaseSpec, spec_json: str, case):
     """The case's measured channels (a :class:`~gearvib.io.Signal`) and its simulation's facts."""
-    from .. import gear_errors as ge
-    from ..dynamics import StaticTransmissionError, simulate
+    from ..dynamics import simulate
     from ..measurement import measure, parse_sensor
 
     pair = _pair(spec_json)
     faults, ms = _mesh(spec_json, json.dumps(case.fault, sort_keys=True, default=str))
     lab = case.labels
     kw = _simulation_overrides(spec)
-    rng = np.random.SeedSequence(case.seed).generate_state(3)
     if lab["grade"] > 0:
-        errs = [
-            ge.GearErrors.from_grade(g, lab["grade"], seed=int(rng[k]))
-            for k, g in enumerate((pair.pinion, pair.gear))
-        ]
-        kw["transmission_error"] = StaticTransmissionError.from_gear_errors(pair, *errs)
+        kw["transmission_error"] = _gearbox_errors(spec_json, lab["grade"], lab["repeat"])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         resp = simulate(
@@ -165,7 +176,8 @@ def _simulate_case(spec: DatabaseSpec, spec_json: str, case):
         )
     sensors = [parse_sensor(s) for s in spec.data.measurement.sensors]
     snr = None if math.isinf(lab["snr_db"]) else lab["snr_db"]
-    sig = measure(resp, sensors, snr_db=snr, tacho=spec.data.measurement.tacho, seed=int(rng[2]))
+    noise_seed = int(np.random.SeedSequence(case.seed).generate_state(1)[0])
+    sig = measure(resp, sensors, snr_db=snr, tacho=spec.data.measurement.tacho, seed=noise_seed)
     facts = {
         "replayed": int(resp.metadata.get("replayed_period_samples", 0) or 0),
         "simulated_s": spec.duration,

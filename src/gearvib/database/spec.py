@@ -41,14 +41,16 @@ labelled with every parameter that produced it.
     gear = "pinion"
     tooth = 0
 
-Grid sampling crosses every list: fault entry x severity x speed x torque x grade x noise x
-repeat. Latin hypercube sampling (``method = "lhs"``) draws ``samples`` points per fault entry
+Grid sampling crosses every list: repeat x grade x noise x fault entry x severity x speed x
+torque, in that order (the cases of one gearbox are consecutive). A repeat is another gearbox:
+its gears' errors are drawn anew (the same for all its faults, so that a fault's effect is read
+against the same gears); the noise is drawn anew for every case. Latin hypercube sampling (``method = "lhs"``) draws ``samples`` points per fault entry
 over its severity range and the operating ranges (``"a..b"``), seeded by ``seed``; the lists are
 still crossed with them.
 
-Each case's seeds (gear errors, noise, random pitting) come from ``seed`` and the case's index
-alone (:class:`numpy.random.SeedSequence`), so the same spec gives the same arrays whatever the
-number of workers and the order in which cases finish.
+The seeds come from ``seed`` alone (:class:`numpy.random.SeedSequence`): a gearbox's errors from
+its grade and repeat, a case's noise and random pits from its index. So the same spec gives the
+same arrays whatever the number of workers and the order in which cases finish.
 """
 
 from __future__ import annotations
@@ -483,8 +485,9 @@ def _enumerate(spec: DatabaseSpec) -> list[Case]:
                 rows.append((e, s_, v_, t_))
     cases = []
     index = 0
-    for (e, sev, rpm, torque), grade, snr, rep in itertools.product(
-        rows, grades, snrs, range(repeats)
+    # the repeat outermost: the cases of one gearbox (its errors) are consecutive
+    for rep, grade, snr, (e, sev, rpm, torque) in itertools.product(
+        range(repeats), grades, snrs, rows
     ):
         seed = int(np.random.SeedSequence([d.seed, index]).generate_state(1)[0])
         fault = None
@@ -504,7 +507,7 @@ def _enumerate(spec: DatabaseSpec) -> list[Case]:
             "severity_display": (
                 f"{float(sev) * _DISPLAY.get(e['unit'], 1.0):.4g} {e['unit']}".strip()
                 if e["field"]
-                else e["type"]
+                else "-"
             ),
             "fault_gear": str(fields.get("gear", "pinion")) if fault else "",
             "fault_tooth": int(fields.get("tooth", 0)) if fault else -1,

@@ -20,7 +20,7 @@ TABLE3_STUDY: dict[tuple[str, str], tuple[float, float, float]] = {
 }
 
 #: The indicators :func:`summary_table` shows by default (of the first channel).
-INDICATORS_SHOWN = ("raw_rms", "raw_kurtosis", "sideband_db", "FM0", "FM4", "NA4", "M6A")
+INDICATORS_SHOWN = ("raw_rms", "raw_kurtosis", "sideband_db", "FM0", "FM4", "NA4")
 
 _CONDITION = ["speed_rpm", "torque", "grade", "snr_db", "repeat"]
 
