@@ -115,8 +115,10 @@ def test_a_failed_case_is_recorded_and_the_others_go_on(small_spec, tmp_path, mo
     assert len(gdb.open(out)["case"]) == 4
 
 
-def test_a_killed_run_resumes_with_every_case_once_and_identical(tmp_path, small_tables):
-    """SIGKILL to the whole run (driver and workers) mid-sweep, then the same command again."""
+@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGINT], ids=["SIGKILL", "Ctrl-C"])
+def test_a_killed_run_resumes_with_every_case_once_and_identical(tmp_path, small_tables, how):
+    """SIGKILL (or Ctrl-C's SIGINT) to the whole run, driver and workers, mid-sweep; then the
+    same command again."""
     spec = {**small_tables, "name": "kill", "sampling": {"repeats": 4}}
     spec["operating"] = {**small_tables["operating"], "grade": [6]}  # errors on both gears: stepped
     path = tmp_path / "kill.toml"
@@ -134,12 +136,16 @@ def test_a_killed_run_resumes_with_every_case_once_and_identical(tmp_path, small
     while time.monotonic() < deadline and proc.poll() is None:
         n = len(list((out / "cases").glob("*.json"))) if (out / "cases").is_dir() else 0
         if n >= 2:
-            os.killpg(proc.pid, signal.SIGKILL)
+            os.killpg(proc.pid, how)
             killed_at = n
             break
         time.sleep(0.01)
     proc.wait(timeout=60)
-    assert killed_at is not None, proc.stderr.read().decode()[-2000:]
+    err = proc.stderr.read().decode()
+    assert killed_at is not None, err[-2000:]
+    if how == signal.SIGINT:  # one line saying what is kept, and the interrupted status
+        assert proc.returncode == 130, err[-2000:]
+        assert "run the same command again to resume" in err and "Traceback" not in err
     time.sleep(0.5)  # nothing is left running that writes
     after_kill = sorted((out / "cases").glob("*.json"))
     assert 2 <= len(after_kill) < n_total

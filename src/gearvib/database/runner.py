@@ -410,8 +410,9 @@ def _run_local(spec_json, todo, out, finished, workers) -> None:
             finished(f.result())
             running.discard(f)
     except BaseException:
-        # stopped (Ctrl-C) or failed: the cases not started are dropped; those committed stay
-        pool.shutdown(wait=False, cancel_futures=True)
+        # stopped (Ctrl-C) or failed: the cases not started are dropped, those running finish
+        # (or stop with the same Ctrl-C); those committed stay
+        pool.shutdown(wait=True, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
 
