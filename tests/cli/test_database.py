@@ -78,3 +78,9 @@ def test_errors_of_the_folders(cli, spec_file, tmp_path):
     (tmp_path / "full" / "other.txt").write_text("x")
     code, _, stderr = cli("database", "run", spec_file, "--out", tmp_path / "full")
     assert code == 2 and "a new or empty folder" in stderr
+
+
+def test_a_wrong_worker_count_is_named(cli, spec_file, tmp_path):
+    code, _, stderr = cli("database", "run", spec_file, "--out", tmp_path / "w", "--workers", "0")
+    assert code == 2 and "--workers = 0" in stderr and "[1, 4096]" in stderr
+    assert not (tmp_path / "w").exists()

@@ -54,14 +54,20 @@ def run(
     ] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
 ) -> None:
-    """Run the cases of SPEC that --out does not hold yet (a stopped run resumes), with a
-    progress bar, then print a summary."""
+    """Run the cases of SPEC not yet in --out (a stopped run resumes).
+
+    A progress bar shows the rate, the time left and the failures; a summary follows.
+    """
     import sys
 
     from ..database import load_spec
     from ..database import run as run_db
     from ..database.store import committed
 
+    from ..errors import check_integer
+
+    if workers is not None:
+        check_integer("--workers", workers, 1, 4096)
     sp = load_spec(spec)
     n = len(sp)
     already = sum(1 for s in committed(out).values() if s == "ok" or not retry_failed)
