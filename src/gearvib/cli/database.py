@@ -63,7 +63,6 @@ def run(
     from ..database import load_spec
     from ..database import run as run_db
     from ..database.store import committed
-
     from ..errors import check_integer
 
     if workers is not None:
