@@ -261,12 +261,14 @@ def _table(folder: Path):
     import pandas as pd
 
     path = folder / TABLE
-    n_records = len(list((folder / CASES).glob("[0-9]*.json")))
+    records = list((folder / CASES).glob("[0-9]*.json"))
     if path.exists():
-        df = pd.read_parquet(path)
-        if len(df) == n_records:
-            return df
-    return collect(folder)
+        newest = max((p.stat().st_mtime_ns for p in records), default=0)
+        if path.stat().st_mtime_ns >= newest:
+            df = pd.read_parquet(path)
+            if len(df) == len(records):
+                return df
+    return collect(folder)  # stale: cases committed (or retried) since it was written
 
 
 def open_database(out: str | os.PathLike, *, failed: bool = False):
