@@ -181,3 +181,58 @@ def _toml(d: dict, prefix: str = "") -> str:
         for item in items:
             out += f"[[{prefix}{k}]]\n" + _toml(item)
     return out
+
+
+def test_a_case_that_kills_its_process_is_recorded_and_the_run_goes_on(
+    small_spec, small_db, tmp_path, monkeypatch
+):
+    """A worker that dies (out of memory, a crash) breaks the pool; the run restarts it, runs
+    the cases it held again one at a time and commits the one that kills it as failed."""
+    from gearvib.database import runner as run_module
+
+    real = run_module._simulate_case
+
+    def deadly(spec, spec_json, case):
+        if case.index == 1:
+            os._exit(3)
+        return real(spec, spec_json, case)
+
+    monkeypatch.setattr(run_module, "_simulate_case", deadly)  # the forked workers inherit it
+    out = tmp_path / "deadly"
+    summary = gdb.run(small_spec, out, workers=2)
+    assert summary["failed"] == 1 and summary["ran"] == 4
+    df = store._table(out)
+    assert list(df.loc[df["status"] != "ok", "case"]) == [1]
+    assert df.loc[df["case"] == 1, "error"].iloc[0].startswith("WorkerDied")
+    ok, ref = gdb.open(out), gdb.open(small_db)
+    np.testing.assert_array_equal(ok["signals"].values, ref["signals"].values[ok["case"].values])
+
+
+def test_gear_faults_missing_teeth_lhs_and_a_tacho(tmp_path):
+    spec = gdb.parse_spec(
+        {
+            "record": {"duration": "0.2s", "fs": "25600Hz", "points_per_mesh": 16},
+            "sampling": {"method": "lhs", "samples": 2},
+            "operating": {"speed": "1500rpm..1800rpm"},
+            "measurement": {"sensors": ["gear-y"], "tacho": "once"},
+            "analysis": {"shafts": ["pinion"]},
+            "faults": [
+                {"type": "healthy"},
+                {"type": "crack", "range": ["1mm", "2mm"], "gear": "gear", "tooth": 3},
+                {"type": "missing", "tooth": 5},
+            ],
+        }
+    )
+    out = tmp_path / "mixed"
+    summary = gdb.run(spec, out, workers=1)
+    assert summary["failed"] == 0 and summary["ran"] == 6
+    ds = gdb.open(out)
+    assert list(ds["channel"].values) == ["acc_gear_y", "tacho"]
+    tacho = ds["signals"].sel(channel="tacho").values
+    assert tacho.max() == pytest.approx(5.0, abs=0.01) and tacho.min() == pytest.approx(
+        0.0, abs=0.01
+    )
+    assert list(ds["fault_gear"].values) == ["", "", "gear", "gear", "pinion", "pinion"]
+    assert list(ds["fault_tooth"].values[2:]) == [3, 3, 5, 5]
+    t = gdb.table3(out)
+    assert np.isfinite(t["rms_increase_pct"]).all()  # a healthy case at every operating point

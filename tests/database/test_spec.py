@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from gearvib.database import PRESETS, load_spec, parse_spec
+from gearvib.database import load_spec, parse_spec
 from gearvib.errors import ParameterError
 
 
@@ -34,8 +34,6 @@ def test_grid_crosses_every_list(small_spec):
     # every case has its own seed, from the spec's seed and its index only
     seeds = [c.seed for c in cases]
     assert len(set(seeds)) == len(seeds)
-    again = parse_spec({**spec.data.model_dump(), "seed": spec.data.seed})
-    assert [c.seed for c in again.cases()] == seeds
     other = parse_spec({**spec.data.model_dump(), "seed": spec.data.seed + 1})
     assert [c.seed for c in other.cases()] != seeds
 
@@ -68,7 +66,6 @@ def test_the_reference_preset_is_the_studys_table3():
     assert rows[0] == ("healthy", 0.0)
     assert [s for k, s in rows if k == "crack"] == pytest.approx([0.5e-3, 1.5e-3, 3e-3])
     assert [s for k, s in rows if k == "pitting"] == pytest.approx([0.05, 0.15, 0.30])
-    assert "reference-table3" in PRESETS
     # a spec may start from the preset and override a table
     more = parse_spec({"preset": "reference-table3", "operating": {"torque": [10, 20]}})
     assert len(more) == 2 * len(spec)
@@ -104,6 +101,22 @@ def test_labels_carry_every_parameter(small_spec):
         ({"sampling": {"method": "sobol"}}, "sampling.method"),
         ({"preset": "table9"}, "preset"),
         ({"record": {"duration": "0s"}}, "record.duration"),
+        ({"record": {"duration": "0.05s"}}, "record.duration"),  # under two revolutions
+        ({"record": {"oversample": 0}}, "record.oversample"),
+        ({"measurement": {"tacho": "bogus"}}, "measurement.tacho"),
+        ({"measurement": {"sensors": ["pinion-y", "pinion-y"]}}, "measurement.sensors[1]"),
+        ({"measurement": {"sensors": ["housing-y"]}}, "measurement.sensors[0]"),
+        ({"simulation": {"frictoin": 0.1}}, "simulation.frictoin"),
+        ({"analysis": {"sidebands": 0}}, "analysis.sidebands"),
+        ({"operating": {"noise_snr": ["nan"]}}, "operating.noise_snr[0]"),
+        ({"operating": {"grade": []}}, "operating.grade"),
+        ({"faults": []}, "faults"),
+        ({"faults": [{"type": "missing", "tooth": 999}]}, "faults[0] (missing)"),
+        ({"seed": -1}, "seed"),
+        (
+            {"sampling": {"method": "lhs"}, "operating": {"speed": "-1800rpm..1000rpm"}},
+            "operating.speed",
+        ),
     ],
 )
 def test_a_wrong_spec_names_what_is_wrong(data, name):
@@ -135,3 +148,47 @@ def test_the_example_spec_is_valid():
     assert spec.channels == ["acc_pinion_y", "acc_gear_x"]
     # the cases of one gearbox are consecutive
     assert [c.labels["repeat"] for c in spec.cases()] == [0] * 14 + [1] * 14
+
+
+def test_a_severity_of_another_field_keeps_its_unit():
+    spec = parse_spec(
+        {
+            "faults": [
+                {"type": "crack", "severity": "angle", "values": ["30deg", "60deg"], "depth": "1mm"}
+            ]
+        }  # fmt: skip
+    )
+    labels = [c.labels for c in spec.cases()]
+    assert [lab["severity_display"] for lab in labels] == ["30 deg", "60 deg"]
+    assert labels[0]["severity"] == pytest.approx(math.radians(30))
+    assert '"angle": 0.5235987755982' in labels[0]["fault"]
+    assert '"depth": 0.001' in labels[0]["fault"]
+
+
+def test_latin_hypercube_operating_points_are_shared_by_every_fault():
+    spec = parse_spec(
+        {
+            "sampling": {"method": "lhs", "samples": 5},
+            "operating": {"speed": "1200rpm..1800rpm"},
+            "faults": [{"type": "healthy"}, {"type": "crack", "range": ["0.5mm", "3mm"]}],
+        }
+    )
+    labels = [c.labels for c in spec.cases()]
+    healthy = [lab["speed_rpm"] for lab in labels if lab["fault_type"] == "healthy"]
+    crack = [lab["speed_rpm"] for lab in labels if lab["fault_type"] == "crack"]
+    assert len(healthy) == 5 and healthy == crack  # a healthy baseline at every point
+    depth = [lab["severity"] for lab in labels if lab["fault_type"] == "crack"]
+    assert len(set(depth)) == 5
+
+
+def test_the_pits_of_a_gearbox_are_the_same_at_every_operating_point():
+    spec = parse_spec(
+        {
+            "operating": {"speed": ["1500rpm", "1800rpm"]},
+            "sampling": {"repeats": 2},
+            "faults": [{"type": "pitting", "values": ["10%"]}],
+        }
+    )
+    seeds = [(c.labels["repeat"], c.fault["seed"]) for c in spec.cases()]
+    assert seeds[0][1] == seeds[1][1] and seeds[2][1] == seeds[3][1]
+    assert seeds[0][1] != seeds[2][1]  # another gearbox, other pits

@@ -170,7 +170,7 @@ def summary(
         raise ParameterError("DIR", str(folder), "a gearvib database folder (with manifest.json)")
     if failed:
         df = _table(folder)
-        bad = df[df["status"] != "ok"]
+        bad = df[df["status"] != "ok"] if "status" in df else df
         for _, row in bad.iterrows():
             typer.echo(f"case {row['case']} ({row['fault_type']} {row['severity_display']}): "
                        f"{row['error']}")  # fmt: skip

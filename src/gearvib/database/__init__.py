@@ -109,7 +109,14 @@ class CaseDataset:
         if channels is not None:
             self.dataset = self.dataset.sel(channel=list(channels))
         values = self.dataset[target].values
-        self.classes = sorted({str(v) for v in values}) if values.dtype == object else None
+        self.classes = None
+        if target == "fault_type":  # the spec's fault types: the same indices in any part of it
+            import json
+
+            faults = json.loads(self.dataset.attrs["spec"])["faults"]
+            self.classes = sorted({str(f.get("type", "")).strip().lower() for f in faults})
+        elif values.dtype == object:
+            self.classes = sorted({str(v) for v in values})
         self._signals = self.dataset["signals"]
 
     def __len__(self) -> int:

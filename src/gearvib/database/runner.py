@@ -272,6 +272,10 @@ def _limit_this_process() -> None:
 
 
 def _init_worker() -> None:
+    import signal
+
+    # Ctrl-C is the driver's: it stops submitting, and the running cases finish and commit
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ["OMP_NUM_THREADS"] = "1"
     os.environ["NUMBA_NUM_THREADS"] = "1"
     warnings.simplefilter("ignore")
@@ -352,6 +356,14 @@ def run_database(
     t0 = time.perf_counter()
 
     def finished(record: dict) -> None:
+        i = record["labels"]["case"]
+        if not (Path(out) / "cases" / f"{i:06d}.json").exists():
+            raise ParameterError(
+                "--out",
+                out,
+                f"a folder the workers write to: case {i} ran, but its record is not there "
+                "(a cluster's workers must share the folder)",
+            )
         summary["ran"] += 1
         if record["status"] != "ok":
             summary["failed"] += 1
@@ -393,28 +405,60 @@ def run_database(
     return summary
 
 
-def _run_local(spec_json, todo, out, finished, workers) -> None:
-    from concurrent.futures import FIRST_COMPLETED, wait
+def _lost(spec_json: str, index: int, out: str, why: str) -> dict:
+    """Commit case ``index`` as failed from the driver (its process died, or its task)."""
+    case = _spec(spec_json).cases()[index]
+    record = {"labels": case.labels, "status": "failed", "error": why, "indicators": {},
+              "wall_time": math.nan, "pid": 0}  # fmt: skip
+    write_case(out, index, None, record)
+    return record
 
-    pool = _pool(workers)
-    pending = iter(todo)
-    running = set()
-    try:
-        for i in pending:  # a bounded window of submitted cases: the driver's memory stays flat
-            running.add(pool.submit(run_case, spec_json, i, out))
-            if len(running) >= 4 * workers:
-                finished_now, running = wait(running, return_when=FIRST_COMPLETED)
-                for f in finished_now:
-                    finished(f.result())
-        for f in list(running):
-            finished(f.result())
-            running.discard(f)
-    except BaseException:
-        # stopped (Ctrl-C) or failed: the cases not started are dropped, those running finish
-        # (or stop with the same Ctrl-C); those committed stay
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
+
+def _run_local(spec_json, todo, out, finished, workers) -> None:
+    """The cases on a pool of processes, a bounded window of them submitted at a time (the
+    driver's memory stays flat). A case whose process dies (out of memory, a crash) breaks the
+    pool: the cases it held are run again, one at a time, on a new pool, and the one that breaks
+    it alone is committed as failed."""
+    from collections import deque
+    from concurrent.futures import FIRST_COMPLETED, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    queue = deque(todo)
+    suspects: set[int] = set()
+    while queue:
+        pool = _pool(workers)
+        running: dict = {}
+        try:
+            while queue or running:
+                alone = any(i in suspects for i in running.values())
+                while queue and not alone and len(running) < 4 * workers:
+                    if queue[0] in suspects:
+                        if running:
+                            break  # a suspect runs alone, once the others are done
+                        alone = True
+                    i = queue.popleft()
+                    running[pool.submit(run_case, spec_json, i, out)] = i
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for f in done:
+                    record = f.result()  # a dead worker raises here, the case still held
+                    running.pop(f)
+                    finished(record)
+        except BrokenProcessPool:
+            pool.shutdown(wait=False, cancel_futures=True)
+            held = sorted(running.values())
+            if len(held) == 1 and held[0] in suspects:
+                finished(_lost(spec_json, held[0], out, "WorkerDied: its process ended (out "
+                                                       "of memory, or a crash)"))  # fmt: skip
+            else:
+                suspects.update(held)
+                queue.extendleft(reversed(held))
+            continue
+        except BaseException:
+            # stopped (Ctrl-C) or failed: the cases not started are dropped, those running
+            # finish (or stop with the same Ctrl-C); those committed stay
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
 
 
 def _run_dask(client, spec_json, todo, out, finished, workers) -> None:
@@ -424,10 +468,19 @@ def _run_dask(client, spec_json, todo, out, finished, workers) -> None:
     pending = iter(todo)
     first = [i for _, i in zip(range(window), pending, strict=False)]
     futures = client.map(run_case, [spec_json] * len(first), first, [out] * len(first), pure=False)
+    index = dict(zip((f.key for f in futures), first, strict=True))
     seq = as_completed(futures)
     for f in seq:
-        finished(f.result())
+        i = index.pop(f.key)
+        try:
+            record = f.result()
+        except Exception as exc:  # the task's worker died (KilledWorker), or the task could not run
+            line = str(exc).splitlines()[0] if str(exc) else ""
+            record = _lost(spec_json, i, out, f"{type(exc).__name__}: {line}")
+        finished(record)
         f.release()
         nxt = next(pending, None)
         if nxt is not None:
-            seq.add(client.submit(run_case, spec_json, nxt, out, pure=False))
+            g = client.submit(run_case, spec_json, nxt, out, pure=False)
+            index[g.key] = nxt
+            seq.add(g)

@@ -326,13 +326,43 @@ def _axis(values, dimension: str, name: str) -> tuple[list[float], tuple[float, 
     return [_quantity(v, dimension, name) for v in values], None
 
 
+_SEVERITY_DIMENSIONS = {"length": ("length", "mm"), "angle": ("angle", "deg")}
+
+
+def _si_text(value: float, dim: str):
+    """A severity in SI as :func:`~gearvib.config.fault_from_spec` reads it back exactly."""
+    if dim == "length":
+        return f"{value!r}m"
+    if dim == "angle":
+        return f"{value!r}rad"
+    if dim == "integer":
+        return int(value)
+    return float(value)
+
+
+def _check_fault(pair, kind: str, fields: dict, name: str, shown: str, sev_field: str | None):
+    from ..config import fault_from_spec
+    from ..stiffness import mesh_stiffness
+
+    try:
+        fault = fault_from_spec(kind, dict(fields), source=name)
+        mesh_stiffness(pair, points_per_mesh=8, faults=[fault])
+    except ParameterError as exc:
+        what = f"{kind} {sev_field}" if sev_field else kind
+        raise ParameterError(
+            f"{name} ({what})", shown, f"a {kind} the pair can have: {exc.name} {exc.allowed}"
+        ) from None
+
+
 def _fault_entries(spec: DatabaseSpec, pair) -> list[dict]:
     """Each [[faults]] entry checked: type, severity field, values or range, fixed fields; every
     severity built on the pair so that an impossible one fails here, before any case runs."""
-    from ..config import fault_from_spec
+    from ..config import _FAULT_DIMENSIONS, _FAULT_FLOATS, _FAULT_INTEGERS
 
     lhs = spec.data.sampling.method == "lhs"
     entries = []
+    if not spec.data.faults:
+        raise ParameterError("faults", [], 'at least one [[faults]] table (type = "healthy")')
     for i, raw in enumerate(spec.data.faults):
         where = f"faults[{i}]"
         table = dict(raw)
@@ -348,141 +378,222 @@ def _fault_entries(spec: DatabaseSpec, pair) -> list[dict]:
         if kind in ("healthy", "missing"):
             if values is not None or rng is not None:
                 raise ParameterError(
-                    f"{where}.values", values or rng, f"none: {kind} has no severity"
-                )
+                    f"{where}.values", values if values is not None else rng,
+                    f"none: {kind} has no severity",
+                )  # fmt: skip
             if kind == "healthy" and table:
-                raise ParameterError(f"{where}.{next(iter(table))}", None, "no fields for healthy")
+                key = next(iter(table))
+                raise ParameterError(f"{where}.{key}", table[key], "no fields for healthy")
+            if kind == "missing":
+                _check_fault(pair, kind, table, where, "missing", None)
             entries.append(
-                {"type": kind, "field": None, "values": [math.nan], "range": None,
-                 "fixed": table, "unit": ""}
+                {"type": kind, "field": None, "dim": "none", "values": [math.nan], "range": None,
+                 "fixed": table, "unit": "", "entry": i}
             )  # fmt: skip
             continue
         if sev_field != default_field:
-            from ..config import _FAULT_DIMENSIONS, _FAULT_FLOATS, _FAULT_INTEGERS
-
             if sev_field in _FAULT_DIMENSIONS:
-                dim, unit = "length", "mm"
+                dim, unit = _SEVERITY_DIMENSIONS[_FAULT_DIMENSIONS[sev_field]]
             elif sev_field == "area_fraction":
                 dim, unit = "fraction", "%"
-            elif sev_field in _FAULT_FLOATS | _FAULT_INTEGERS:
+            elif sev_field in _FAULT_INTEGERS:
+                dim, unit = "integer", ""
+            elif sev_field in _FAULT_FLOATS:
                 dim, unit = "none", ""
             else:
                 raise ParameterError(f"{where}.severity", sev_field, "a numeric field of " + kind)
+        if sev_field in table:
+            raise ParameterError(
+                f"{where}.{sev_field}", table[sev_field], "given by values (or range) only"
+            )
         if (values is None) == (rng is None):
             raise ParameterError(
                 f"{where}.values", None, "either values = [...] (grid) or range = [low, high] (lhs)"
             )
+        qdim = "none" if dim == "integer" else dim
         if rng is not None:
             if not lhs:
                 raise ParameterError(f"{where}.range", rng, 'values = [...] with method = "grid"')
+            if dim == "integer":
+                raise ParameterError(f"{where}.range", rng, f"values = [...] for {sev_field}")
             if not (isinstance(rng, list) and len(rng) == 2):
                 raise ParameterError(f"{where}.range", rng, "[low, high]")
-            lo, hi = (_quantity(v, dim, f"{where}.range") for v in rng)
+            lo, hi = (_quantity(v, qdim, f"{where}.range") for v in rng)
             if not hi > lo:
                 raise ParameterError(f"{where}.range", rng, "[low, high] with high > low")
             sev, span = [], (lo, hi)
-            checks = [lo, hi]
+            checks = [(f"{where}.range", lo), (f"{where}.range", hi)]
         else:
             if not isinstance(values, list) or not values:
                 raise ParameterError(f"{where}.values", values, "a non-empty list")
-            sev = [_quantity(v, dim, f"{where}.values[{k}]") for k, v in enumerate(values)]
+            sev = [_quantity(v, qdim, f"{where}.values[{k}]") for k, v in enumerate(values)]
+            if dim == "integer":
+                sev = [float(int(v)) for v in sev]
             span = None
-            checks = sev
-        for k, v in enumerate(checks):
-            name = f"{where}.values[{k}]" if rng is None else f"{where}.range"
-            try:
-                fault = fault_from_spec(kind, {**table, sev_field: v}, source=where)
-                from ..stiffness import mesh_stiffness
-
-                mesh_stiffness(pair, points_per_mesh=8, faults=[fault])
-            except ParameterError as exc:
-                raise ParameterError(
-                    f"{name} ({kind} {sev_field})",
-                    f"{v * _DISPLAY.get(unit, 1.0):g}{unit}",
-                    f"a {kind} the pair can have: {exc.name} {exc.allowed}",
-                ) from None
+            checks = [(f"{where}.values[{k}]", v) for k, v in enumerate(sev)]
+        for name, v in checks:
+            shown = f"{_display(v, dim, unit)}".strip()
+            _check_fault(pair, kind, {**table, sev_field: _si_text(v, dim)}, name, shown, sev_field)
         entries.append(
-            {"type": kind, "field": sev_field, "values": sev, "range": span, "fixed": table,
-             "unit": unit}
+            {"type": kind, "field": sev_field, "dim": dim, "values": sev, "range": span,
+             "fixed": table, "unit": unit, "entry": i}
         )  # fmt: skip
     return entries
+
+
+def _display(v: float, dim: str, unit: str) -> str:
+    if dim == "angle":
+        return f"{math.degrees(v):.4g} deg"
+    if dim == "integer":
+        return f"{int(v)}"
+    return f"{v * _DISPLAY.get(unit, 1.0):.4g} {unit}".strip()
+
+
+def _check_run(spec: DatabaseSpec, speeds, speed_range) -> None:
+    """The record, measurement, analysis and simulation tables, against what a case needs."""
+    from ..errors import check_integer, check_range
+    from ..measurement import parse_sensor
+
+    d = spec.data
+    if d.seed < 0:
+        raise ParameterError("seed", d.seed, "an integer >= 0")
+    if not 0.01 <= spec.duration <= 3600:
+        raise ParameterError("record.duration", d.record.duration, "0.01 s to 1 h")
+    if not 1000 <= spec.fs <= 1e7:
+        raise ParameterError("record.fs", d.record.fs, "1 kHz to 10 MHz")
+    check_integer("record.points_per_mesh", d.record.points_per_mesh, 8, 4096)
+    from ..dynamics.recording import OVERSAMPLE_CHOICES
+
+    if d.record.oversample not in OVERSAMPLE_CHOICES:
+        raise ParameterError(
+            "record.oversample", d.record.oversample, ", ".join(map(str, OVERSAMPLE_CHOICES))
+        )
+    if not d.measurement.sensors:
+        raise ParameterError("measurement.sensors", [], "at least one sensor")
+    labels = []
+    for k, text in enumerate(d.measurement.sensors):
+        try:
+            sensor = parse_sensor(text)
+        except ParameterError as exc:
+            raise ParameterError(f"measurement.sensors[{k}]", text, exc.allowed) from None
+        if sensor.location == "housing":
+            raise ParameterError(
+                f"measurement.sensors[{k}]", text, "a bearing sensor (pinion-x, pinion-y, "
+                "gear-x, gear-y): a database's model has no housing",
+            )  # fmt: skip
+        if sensor.label in labels:
+            raise ParameterError(f"measurement.sensors[{k}]", text, "each sensor once")
+        labels.append(sensor.label)
+    tacho = d.measurement.tacho
+    if tacho is not None and tacho != "once":
+        try:
+            lines = int(tacho)
+        except (TypeError, ValueError):
+            lines = 0
+        if isinstance(tacho, str) or not 1 <= lines <= 100000:
+            raise ParameterError(
+                "measurement.tacho", tacho, '"once" or an encoder of 1 to 100000 lines'
+            )
+    if not d.analysis.shafts and d.analysis.shafts != []:
+        raise ParameterError("analysis.shafts", d.analysis.shafts, "pinion and/or gear")
+    for sh in d.analysis.shafts:
+        if sh not in ("pinion", "gear"):
+            raise ParameterError("analysis.shafts", sh, "pinion and/or gear")
+    check_integer("analysis.sidebands", d.analysis.sidebands, 1, 100)
+    check_integer("analysis.harmonics", d.analysis.harmonics, 1, 100)
+    # the slowest shaft analysed turns at least twice in a record
+    slowest = min(speeds) if speeds else speed_range[0]
+    pair = None
+    if "gear" in d.analysis.shafts:
+        pair = spec.pair()
+        slowest *= pair.pinion.teeth / pair.gear.teeth
+    revs = slowest / 60.0 * spec.duration
+    if revs < 2:
+        check_range(
+            "record.duration", spec.duration, 2 * 60.0 / slowest, unit="s", low_inclusive=True
+        )
+    from .runner import _simulation_overrides
+
+    _simulation_overrides(spec)
 
 
 def _enumerate(spec: DatabaseSpec) -> list[Case]:
     import itertools
     import warnings
 
+    from scipy.stats import qmc
+
     from ..stiffness.energy import FittedRangeWarning
 
     d = spec.data
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FittedRangeWarning)
-        pair = spec.pair()
-        entries = _fault_entries(spec, pair)
+    lhs = d.sampling.method == "lhs"
     speeds, speed_range = _axis(d.operating.speed, "speed", "operating.speed")
     torques, torque_range = _axis(d.operating.torque, "torque", "operating.torque")
     speeds = [v * 60 / (2 * math.pi) for v in speeds]  # rpm
     if speed_range is not None:
         speed_range = tuple(v * 60 / (2 * math.pi) for v in speed_range)
-    for name, v in (("operating.speed", speeds), ("operating.torque", torques)):
-        for x in v:
+    for name, vals, span in (
+        ("operating.speed", speeds, speed_range),
+        ("operating.torque", torques, torque_range),
+    ):
+        for x in [*vals, *(span or ())]:
             if not x > 0:
                 raise ParameterError(name, x, "> 0")
+        if span is not None and not lhs:
+            raise ParameterError(
+                name,
+                getattr(d.operating, name.split(".")[1]),
+                'a list of values with method = "grid" (a range "a..b" needs method = "lhs")',
+            )
+    for name, vals in (
+        ("operating.grade", d.operating.grade),
+        ("operating.noise_snr", d.operating.noise_snr),
+    ):
+        if not vals:
+            raise ParameterError(name, [], "at least one value")
     grades = [_grade(g, f"operating.grade[{k}]") for k, g in enumerate(d.operating.grade)]
     snrs = [_db(s, f"operating.noise_snr[{k}]") for k, s in enumerate(d.operating.noise_snr)]
-    lhs = d.sampling.method == "lhs"
-    if not lhs and (speed_range or torque_range):
-        raise ParameterError(
-            "operating.speed" if speed_range else "operating.torque",
-            d.operating.speed if speed_range else d.operating.torque,
-            'a list of values with method = "grid" (a range "a..b" needs method = "lhs")',
-        )
+    for k, v in enumerate(snrs):
+        if not (math.isinf(v) and v > 0) and not -20 <= v <= 200:
+            raise ParameterError(f"operating.noise_snr[{k}]", v, "-20 to 200 dB, or none")
     repeats = d.sampling.repeats
     if not 1 <= repeats <= 100000:
         raise ParameterError("sampling.repeats", repeats, "1 to 100000")
-    if lhs and not 1 <= d.sampling.samples <= 1000000:
-        raise ParameterError("sampling.samples", d.sampling.samples, "1 to 1000000")
-    from ..measurement import parse_sensor
+    n = d.sampling.samples
+    if lhs and not 1 <= n <= 1000000:
+        raise ParameterError("sampling.samples", n, "1 to 1000000")
+    _check_run(spec, speeds, speed_range)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FittedRangeWarning)
+        entries = _fault_entries(spec, spec.pair())
 
-    for k, s in enumerate(d.measurement.sensors):
-        try:
-            parse_sensor(s)
-        except ParameterError as exc:
-            raise ParameterError(f"measurement.sensors[{k}]", s, exc.allowed) from None
-    if not d.measurement.sensors:
-        raise ParameterError("measurement.sensors", [], "at least one sensor")
-    for sh in d.analysis.shafts:
-        if sh not in ("pinion", "gear"):
-            raise ParameterError("analysis.shafts", sh, "pinion and/or gear")
-    if not 0.01 <= spec.duration <= 3600:
-        raise ParameterError("record.duration", d.record.duration, "0.01 s to 1 h")
-    if not 1000 <= spec.fs <= 1e7:
-        raise ParameterError("record.fs", d.record.fs, "1 kHz to 10 MHz")
-
-    # the continuous points of each entry: a grid of its values, or lhs over its ranges
+    shared = lhs and bool(speed_range or torque_range)
+    operating = [(None, v, t) for v, t in itertools.product(speeds, torques)]
+    if shared:
+        # the operating points drawn once and shared by every fault entry (a healthy baseline
+        # at each); each entry's severities drawn apart and paired with them
+        dims = [r for r in (speed_range, torque_range) if r is not None]
+        sampler = qmc.LatinHypercube(d=len(dims), seed=np.random.default_rng([d.seed, 0]))
+        pts = qmc.scale(sampler.random(n), [r[0] for r in dims], [r[1] for r in dims])
+        operating = []
+        for k, p in enumerate(pts.tolist()):
+            it = iter(p)
+            spd = next(it) if speed_range else None
+            trq = next(it) if torque_range else None
+            for v_ in [spd] if spd is not None else speeds:
+                for t_ in [trq] if trq is not None else torques:
+                    operating.append((k, v_, t_))
     rows = []
-    for e_index, e in enumerate(entries):
-        if lhs and (e["range"] or speed_range or torque_range):
-            from scipy.stats import qmc
-
-            dims = [r for r in (e["range"], speed_range, torque_range) if r is not None]
-            sampler = qmc.LatinHypercube(d=len(dims), seed=np.random.default_rng([d.seed, e_index]))
-            u = sampler.random(d.sampling.samples)
-            lo = np.array([r[0] for r in dims])
-            hi = np.array([r[1] for r in dims])
-            pts = qmc.scale(u, lo, hi)
-            for p in pts:
-                it = iter(p.tolist())
-                sev = next(it) if e["range"] else None
-                spd = next(it) if speed_range else None
-                trq = next(it) if torque_range else None
-                for s_ in [sev] if sev is not None else e["values"]:
-                    for v_ in [spd] if spd is not None else speeds:
-                        for t_ in [trq] if trq is not None else torques:
-                            rows.append((e, s_, v_, t_))
+    for e in entries:
+        if e["range"] is not None:
+            sampler = qmc.LatinHypercube(d=1, seed=np.random.default_rng([d.seed, 1, e["entry"]]))
+            sev = qmc.scale(sampler.random(n), [e["range"][0]], [e["range"][1]])[:, 0].tolist()
+            if shared:
+                rows += [(e, sev[k], v_, t_) for k, v_, t_ in operating]
+            else:
+                rows += [(e, s_, v_, t_) for s_ in sev for _, v_, t_ in operating]
         else:
-            for s_, v_, t_ in itertools.product(e["values"], speeds, torques):
-                rows.append((e, s_, v_, t_))
+            rows += [(e, s_, v_, t_) for s_ in e["values"] for _, v_, t_ in operating]
     cases = []
     index = 0
     # the repeat outermost: the cases of one gearbox (its errors) are consecutive
@@ -495,20 +606,19 @@ def _enumerate(spec: DatabaseSpec) -> list[Case]:
         if e["type"] != "healthy":
             fields = dict(e["fixed"])
             if e["field"] is not None:
-                fields[e["field"]] = float(sev)
+                fields[e["field"]] = _si_text(float(sev), e["dim"])
             if e["type"] == "pitting" and "seed" not in fields:
-                fields["seed"] = seed % 2**31
+                # the pits of a gearbox's entry: the same at every speed, load and noise
+                pits = np.random.SeedSequence([d.seed, 2, rep, e["entry"]])
+                fields["seed"] = int(pits.generate_state(1)[0] % 2**31)
             fault = {"type": e["type"], **fields}
         labels = {
             "case": index,
+            "fault_entry": e["entry"],
             "fault_type": e["type"],
             "severity_field": e["field"] or "",
             "severity": float(sev) if e["field"] else (0.0 if e["type"] == "healthy" else 1.0),
-            "severity_display": (
-                f"{float(sev) * _DISPLAY.get(e['unit'], 1.0):.4g} {e['unit']}".strip()
-                if e["field"]
-                else "-"
-            ),
+            "severity_display": _display(float(sev), e["dim"], e["unit"]) if e["field"] else "-",
             "fault_gear": str(fields.get("gear", "pinion")) if fault else "",
             "fault_tooth": int(fields.get("tooth", 0)) if fault else -1,
             "speed_rpm": float(rpm),

@@ -98,11 +98,23 @@ def create_store(out: str | os.PathLike, spec) -> dict:
                 f"a folder of this spec's database: it holds {manifest.get('name')!r} of another "
                 "spec; use a new folder",
             )
+        if manifest.get("gearvib_version") != __version__:
+            raise ParameterError(
+                "--out",
+                str(folder),
+                f"a folder of this gearvib's cases: it holds cases of gearvib "
+                f"{manifest.get('gearvib_version')}, this is {__version__} (their physics may "
+                "differ); use a new folder",
+            )
         return manifest
     if folder.exists() and any(folder.iterdir()):
         raise ParameterError("--out", str(folder), "a new or empty folder, or this spec's database")
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / CASES).mkdir(exist_ok=True)
+    # built under a temporary name and renamed: a run stopped here leaves no half a folder
+    final = folder
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    folder = folder.with_name(f".{folder.name}.{uuid.uuid4().hex[:8]}.part")
+    folder.mkdir()
+    (folder / CASES).mkdir()
     n = len(spec)
     channels = spec.channels
     manifest = {
@@ -132,7 +144,10 @@ def create_store(out: str | os.PathLike, spec) -> dict:
         },
     )
     _atomic_write(folder / "spec.json", spec.to_json().encode())
-    _atomic_write(manifest_path, json.dumps(manifest, indent=1).encode())
+    _atomic_write(folder / MANIFEST, json.dumps(manifest, indent=1).encode())
+    if final.exists():
+        final.rmdir()  # the empty folder the user made
+    os.replace(folder, final)
     return manifest
 
 
@@ -317,5 +332,5 @@ def open_database(out: str | os.PathLike, *, failed: bool = False):
             "spec": (folder / "spec.json").read_text(),
         }
     )
-    ds["signals"].attrs.update({"units": "m/s^2", "sampling_rate": fs})
+    ds["signals"].attrs["sampling_rate"] = fs
     return ds

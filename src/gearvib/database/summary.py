@@ -26,7 +26,24 @@ _CONDITION = ["speed_rpm", "torque", "grade", "snr_db", "repeat"]
 
 
 def _ok(df):
+    if "status" not in df:
+        raise ValueError("no cases in the table")
     return df[df["status"] == "ok"]
+
+
+def _with_fault_label(df):
+    """``fault``: the fault type, or ``type#entry`` where a type has several [[faults]] entries
+    (a crack on each gear, at two angles), which are kept apart."""
+    df = df.copy()
+    if "fault_entry" not in df:
+        df["fault_label"] = df["fault_type"]
+        return df
+    per_type = df.groupby("fault_type")["fault_entry"].nunique()
+    df["fault_label"] = [
+        k if per_type[k] == 1 else f"{k}#{e}"
+        for k, e in zip(df["fault_type"], df["fault_entry"], strict=True)
+    ]
+    return df
 
 
 def _first_channel(df) -> str:
@@ -61,12 +78,12 @@ def summary_table(out: str | os.PathLike, *, channel: str | None = None, indicat
 
     from .store import _table
 
-    df = _table(Path(out))
+    df = _with_fault_label(_table(Path(out)))
     ok = _ok(df)
     ch = channel or _first_channel(ok)
     names = list(indicators or INDICATORS_SHOWN)
     rows = []
-    for (kind, sev), grp in df.groupby(["fault_type", "severity_display"], sort=False):
+    for (kind, sev), grp in df.groupby(["fault_label", "severity_display"], sort=False):
         good = grp[grp["status"] == "ok"]
         row = {"fault_type": kind, "severity": sev, "cases": len(good),
                "failed": int((grp["status"] != "ok").sum())}  # fmt: skip
@@ -79,8 +96,8 @@ def summary_table(out: str | os.PathLike, *, channel: str | None = None, indicat
     order = {"healthy": 0, "crack": 1, "pitting": 2}
     t = pd.DataFrame(rows)
     if len(t):
-        sev_num = df.groupby(["fault_type", "severity_display"])["severity"].first()
-        t["_o"] = [order.get(k, 9) for k in t["fault_type"]]
+        sev_num = df.groupby(["fault_label", "severity_display"])["severity"].first()
+        t["_o"] = [order.get(k.partition("#")[0], 9) for k in t["fault_type"]]
         t["_s"] = [sev_num.loc[(k, s)] for k, s in zip(t["fault_type"], t["severity"], strict=True)]
         t = t.sort_values(["_o", "fault_type", "_s"]).drop(columns=["_o", "_s"])
     return t.set_index(["fault_type", "severity"])
@@ -111,7 +128,7 @@ def table3(out: str | os.PathLike, *, channel: str | None = None):
 
     from .store import _table
 
-    df = _ok(_table(Path(out)))
+    df = _with_fault_label(_ok(_table(Path(out))))
     ch = channel or _first_channel(df)
     rms, kurt, side = f"{ch}.raw_rms", f"{ch}.raw_kurtosis", f"{ch}.sideband_db"
     healthy = df[df["fault_type"] == "healthy"].set_index(_CONDITION)[rms]
@@ -119,7 +136,7 @@ def table3(out: str | os.PathLike, *, channel: str | None = None):
         raise ValueError("table3 needs healthy cases at the faulty cases' operating points")
     rows = []
     faulty = df[df["fault_type"] != "healthy"]
-    for (kind, sev), grp in faulty.groupby(["fault_type", "severity_display"], sort=False):
+    for (kind, sev), grp in faulty.groupby(["fault_label", "severity_display"], sort=False):
         keys = list(grp[_CONDITION].itertuples(index=False, name=None))
         base = np.array([healthy.get(k, math.nan) for k in keys], float)
         inc = 100.0 * (grp[rms].to_numpy(float) / base - 1.0)
@@ -150,6 +167,6 @@ def table3(out: str | os.PathLike, *, channel: str | None = None):
     )  # fmt: skip
     t = pd.DataFrame(rows)
     order = {"healthy": 0, "crack": 1, "pitting": 2}
-    t["_o"] = [order.get(k, 9) for k in t["fault_type"]]
+    t["_o"] = [order.get(k.partition("#")[0], 9) for k in t["fault_type"]]
     t = t.sort_values(["_o", "fault_type", "_s"]).drop(columns=["_o", "_s"])
     return t.set_index(["fault_type", "severity"])
