@@ -64,6 +64,8 @@ PUBLIC_MODULES = (
     "gearvib.dynamics.batch",
     "gearvib.measurement",
     "gearvib.database",
+    "gearvib.report",
+    "gearvib.report.demo",
     "gearvib.database.spec",
     "gearvib.database.runner",
     "gearvib.database.store",

@@ -28,6 +28,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "info",
     "calibrate",
     "database",
+    "demo",
 )
 
 #: Optional dependencies (top-level module names) -> the extra of gearvib that installs them.

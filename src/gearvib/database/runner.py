@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, check_integer
-from .spec import DatabaseSpec, parse_spec
+from .spec import DatabaseSpec, _simulation_overrides, parse_spec
 from .store import committed, create_store, write_case
 
 __all__ = ["run_database", "run_case", "RunSummary", "case_indicators"]
@@ -78,25 +78,6 @@ def _gearbox_errors(spec_json: str, grade: int, repeat: int):
         for k, g in enumerate((pair.pinion, pair.gear))
     ]
     return StaticTransmissionError.from_gear_errors(pair, *errs)
-
-
-def _simulation_overrides(spec: DatabaseSpec) -> dict:
-    from ..units import parse_quantity
-
-    dims = {
-        "friction": "none",
-        "mesh_damping_ratio": "none",
-        "mesh_damping": "damping",
-        "support_stiffness": "stiffness",
-        "support_damping": "damping",
-        "backlash": "length",
-    }
-    out = {}
-    for k, v in spec.data.simulation.items():
-        if k not in dims:
-            raise ParameterError(f"simulation.{k}", v, "a known key: " + ", ".join(sorted(dims)))
-        out[k] = parse_quantity(v, dims[k], f"simulation.{k}")
-    return out
 
 
 def case_indicators(spec: DatabaseSpec, signal, pair, shaft_hz: float) -> dict:

@@ -512,8 +512,6 @@ def _check_run(spec: DatabaseSpec, speeds, speed_range) -> None:
         check_range(
             "record.duration", spec.duration, 2 * 60.0 / slowest, unit="s", low_inclusive=True
         )
-    from .runner import _simulation_overrides
-
     _simulation_overrides(spec)
 
 
@@ -649,6 +647,25 @@ def _fault_label(fault: dict | None) -> str:
         if f.init and f.name != "pits":
             out[f.name] = getattr(obj, f.name)
     return json.dumps(out, sort_keys=True, default=str)
+
+
+def _simulation_overrides(spec: DatabaseSpec) -> dict:
+    from ..units import parse_quantity
+
+    dims = {
+        "friction": "none",
+        "mesh_damping_ratio": "none",
+        "mesh_damping": "damping",
+        "support_stiffness": "stiffness",
+        "support_damping": "damping",
+        "backlash": "length",
+    }
+    out = {}
+    for k, v in spec.data.simulation.items():
+        if k not in dims:
+            raise ParameterError(f"simulation.{k}", v, "a known key: " + ", ".join(sorted(dims)))
+        out[k] = parse_quantity(v, dims[k], f"simulation.{k}")
+    return out
 
 
 def _merge(base: dict, over: dict) -> dict:
