@@ -60,14 +60,17 @@ def test_the_replayed_record_is_the_integrated_one(monkeypatch, pair, which, req
     assert integrated.metadata["replayed_period_samples"] == 0
     assert replayed.metadata["replayed_period_samples"] == period
     start = replayed.metadata["replayed_from_sample"]
-    assert 0 < start < period
+    # the periodic start is the steady state to rounding (healthy: every mesh period alike;
+    # cracked: Newton over the stiffness period), so the first period repeats
+    assert start == 0
     # the samples after the first integrated ones repeat exactly, the integrated ones only to
     # rounding: the record was laid out from one period
     block = replayed.displacement[start : start + period]
     assert np.array_equal(replayed.displacement[start + period : start + 2 * period], block)
     assert not np.array_equal(integrated.displacement[start + period : start + 2 * period], block)
-    # observed max differences (of each channel's range): 4.9e-12 healthy, 5.0e-11 cracked
-    # (displacements); 1e-11 or less on the rest
+    # observed max differences (of each channel's range): 7.6e-12 healthy, 7.3e-11 cracked
+    # (theta_g: the integrated rigid-body rotation drifts by its rounding); 2e-11 or less on
+    # the rest
     for name in CHANNELS:
         a = np.asarray(getattr(integrated, name))
         b = np.asarray(getattr(replayed, name))
@@ -83,6 +86,43 @@ def test_the_replayed_record_is_the_integrated_one(monkeypatch, pair, which, req
     ds = replayed.to_xarray()
     assert ds.attrs["replayed_period_samples"] == period
     assert isinstance(ds.attrs["replayed_from_sample"], int)
+
+
+def test_an_inexact_start_decays_before_the_repeated_period(monkeypatch, pair, cracked_mesh):
+    """A periodic start that is not the steady state to rounding (here the healthy mesh
+    period's state, without the Newton steps over the stiffness period) is integrated until its
+    error has decayed by REPLAY_DECAY, and the period after that repeats."""
+    from gearvib.dynamics import steady
+
+    monkeypatch.setattr(steady, "_periodic_orbit", lambda model, schedule, x, *a: (x, False))
+    kw = {"pair": pair, "mesh": cracked_mesh, "duration": 0.25}
+    integrated = _run(monkeypatch, False, **kw)
+    replayed = _run(monkeypatch, True, **kw)
+    assert integrated.periodicity_error > 1e-8  # the start's error, not yet decayed
+    assert replayed.metadata["replayed_period_samples"] == 5120
+    sigma = replayed.model.decay_rate()
+    t_decay = math.log(1.0 / sim.REPLAY_DECAY) / sigma
+    start = replayed.metadata["replayed_from_sample"]
+    assert t_decay * FS <= start < t_decay * FS + 80  # whole mesh periods, 74.2 samples each
+    for name in CHANNELS:
+        a = np.asarray(getattr(integrated, name))
+        b = np.asarray(getattr(replayed, name))
+        assert np.all(np.abs(b - a) <= 1e-9 * np.maximum(np.ptp(a, axis=0), 1e-300)), name
+
+
+def test_point_samples_repeat_from_the_second_sample(monkeypatch, pair, cracked_mesh):
+    """Without anti-aliasing the first sample, at a tooth's entry, takes the accelerations
+    after the jump, and the later samples at that phase those before it: the repetition starts
+    at the second sample, and the record is the integrated one to rounding."""
+    kw = {"pair": pair, "mesh": cracked_mesh, "duration": 0.25, "antialias": False}
+    integrated = _run(monkeypatch, False, **kw)
+    replayed = _run(monkeypatch, True, **kw)
+    assert replayed.metadata["replayed_period_samples"] == 5120
+    assert replayed.metadata["replayed_from_sample"] == 1
+    for name in CHANNELS:
+        a = np.asarray(getattr(integrated, name))
+        b = np.asarray(getattr(replayed, name))
+        assert np.all(np.abs(b - a) <= 1e-9 * np.maximum(np.ptp(a, axis=0), 1e-300)), name
 
 
 def test_a_period_that_does_not_repeat_is_integrated(monkeypatch, pair, healthy):
@@ -130,3 +170,48 @@ def test_the_1800_rpm_control_of_the_cases_above_is_replayed(monkeypatch, pair, 
 def test_a_record_shorter_than_two_periods_is_integrated(monkeypatch, pair, healthy):
     r = _run(monkeypatch, True, pair=pair, mesh=healthy, duration=0.19)  # 9728 < 2 x 5120
     assert r.metadata["replayed_period_samples"] == 0
+
+
+def test_the_stored_period_stands_in_for_the_integration(pair, cracked_mesh):
+    """The linear kernel with a period store: the first stiffness period from the steady
+    state is integrated and kept, the later ones' dense output interpolated from its steps,
+    the integrated one's to rounding (observed: 3e-12 of each signal's range)."""
+    from gearvib.dynamics import build_model, steady
+    from gearvib.dynamics.integrate import (
+        kernel_args,
+        make_schedule,
+        period_store,
+        run_kernel,
+        step_maps,
+    )
+
+    model = build_model(pair, cracked_mesh)
+    sched = make_schedule(model)
+    args = kernel_args(model)
+    maps = step_maps(model, sched, args)
+    nocc = model.mesh.occurrences
+    plan = steady.plan_start(
+        model, sched, start="periodic", settle=None, settle_tolerance=1e-6, margin=1, maps=maps
+    )
+    assert plan.exact
+    t_mesh = model.mesh.mesh_angle / model.omega
+    dt = t_mesh / 37.3
+    rows = int(3 * nocc * 37.3)
+    out = {}
+    for stored in (False, True):
+        buf = np.zeros((rows, 3 * model.n))
+        x = plan.x.copy()
+        store = period_store(model, sched, plan.mc_rec, nocc) if stored else None
+        end, _ = run_kernel(
+            model, sched, x, plan.mc_start, 3 * nocc + 1, args=args, maps=maps, out=buf,
+            t_out0=plan.mc_rec * t_mesh, dt_out=dt, out_stop=rows, store=store,
+        )  # fmt: skip
+        assert end == rows
+        out[stored] = (buf, x)
+    (a, xa), (b, xb) = out[False], out[True]
+    scale = np.ptp(a, axis=0)
+    elastic = scale > 1e-12 * scale.max()
+    assert np.all(np.abs(b - a)[:, elastic] <= 1e-10 * scale[elastic])
+    assert not np.array_equal(a, b)  # interpolated, not integrated
+    n = model.n
+    assert np.all(np.abs(xb - xa)[n:] <= 1e-10 * np.abs(xa[n:]).max())

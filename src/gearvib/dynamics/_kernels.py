@@ -14,6 +14,7 @@ function                   what it computes
 :func:`kernel`             RK4 over mesh periods with dense output (every model)
 :func:`step_maps_kernel`   the affine maps of the RK4 steps of the linear model
 :func:`kernel_linear`      RK4 with those maps: a matrix-vector product a step
+:func:`mesh_period_matrix` their product over a mesh period (the periodic start's monodromy)
 :func:`triangle_averages`, :func:`halfband`, :func:`symmetric_fir`
                            the anti-aliased recording's filter loops
 ========================== ===============================================================
@@ -76,6 +77,7 @@ __all__ = [
     "step_inputs_kernel",
     "ste_series",
     "kernel_linear",
+    "mesh_period_matrix",
     "triangle_averages",
     "symmetric_fir",
     "halfband",
@@ -861,6 +863,32 @@ def hermite(to, ta, h):
     )
 
 
+@nb.njit(cache=True, nogil=True, inline="always")
+def write_step_outputs(
+    out, out_idx, out_stop, t_out0, dt_out, ta, tb, h, xv, xn, a0, ae, n, with_acc
+):
+    """Write the outputs that fall in the step ``[ta, tb]`` (cubic Hermite of [q, q'] from the
+    step's ends and their accelerations ``a0``, ``ae``; q'' from its derivative when
+    ``with_acc``); return the next output's index."""
+    while out_idx < out_stop:
+        to = t_out0 + out_idx * dt_out
+        if to > tb + 1e-9 * h:
+            break
+        h00, h10, h01, h11, d00, d10, d01, d11 = hermite(to, ta, h)
+        for j in range(n):
+            out[out_idx, j] = h00 * xv[j] + h10 * h * xv[n + j] + h01 * xn[j] + h11 * h * xn[n + j]
+            out[out_idx, n + j] = (
+                h00 * xv[n + j] + h10 * h * a0[j] + h01 * xn[n + j] + h11 * h * ae[j]
+            )
+        if with_acc:
+            for j in range(n):
+                out[out_idx, 2 * n + j] = (
+                    d00 * xv[n + j] + d10 * h * a0[j] + d01 * xn[n + j] + d11 * h * ae[j]
+                )
+        out_idx += 1
+    return out_idx
+
+
 @nb.njit(cache=True, nogil=True)
 def kernel(a, x, mc0, n_mesh, phi0, dphi, brk, t_out0, dt_out, out, out_idx, out_stop, qmax, first_side, drive, basis):  # fmt: skip
     """Integrate ``n_mesh`` mesh periods from mesh count ``mc0``; x = [q, q'] updated in place.
@@ -1156,57 +1184,156 @@ def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce):
 
     Step i takes x = [q, q'] to ``x' = P x + r`` with ``pt[i] = P^T``; the accelerations at its
     start and end are ``at0[i]^T x + c0[i]`` and ``ate[i]^T x' + ce[i]``. With the augmented
-    derivative matrices F0, Fm, Fb at the start (the right limit after a jump, else the left
-    limit, as :func:`kernel` continues a step), the middle and the end (left limit), the RK4
-    step is ``I + h/6 (M1 + 2 M2 + 2 M3 + M4)``, M1 = F0, M2 = Fm (I + h/2 M1),
+    derivative matrices F0, Fm, Fb at the start (the right limit after a jump, else the end of
+    the step before, as :func:`kernel` continues a step), the middle and the end (left limit),
+    the RK4 step is ``I + h/6 (M1 + 2 M2 + 2 M3 + M4)``, M1 = F0, M2 = Fm (I + h/2 M1),
     M3 = Fm (I + h/2 M2), M4 = Fb (I + h M3): the kernel's step, in matrix form.
+
+    The linear equations of motion take each column of F from the generalised force of a unit
+    state, ``-K e_j + F_p g`` with ``F_p = k v_j`` (``c_m v_j`` for a velocity; the constant
+    forcing's with ``F_p = -(k e + c_m e')``), g the mesh's generalised force per unit force
+    (:meth:`~gearvib.dynamics.DynamicModel.mesh_force_vector`), and the accelerations from it
+    as :func:`accel` does (the motor's rigid-mode correction included). Only the rows of the
+    accelerations are products; the rows of q' are copies.
     """
     n = a.minv.size
     n2 = 2 * n
     na = n2 + 1
     ns = phi0.size
     g = a.mesh
-    zero = np.zeros(n)
-    q = np.empty(n)
-    qd = np.empty(n)
-    force = np.empty(n)
-    acc = np.empty(n)
-    f_0 = np.empty((na, na))
-    f_m = np.empty((na, na))
-    f_b = np.empty((na, na))
-    m2 = np.empty((na, na))
-    m3 = np.empty((na, na))
-    m4 = np.empty((na, na))
+    minv = a.minv
+    phir = a.rigid_mode
+    ur = a.rigid_drive
+    rigid = a.rigid
+    kr = a.k_rows
+    kc = a.k_cols
+    kv = a.k_vals
+    cr = a.c_rows
+    cc = a.c_cols
+    cv = a.c_vals
+    f0 = a.force
+    mix = a.mesh_index
+    samp = a.ste_amplitude
+    sord = a.ste_order
+    sph = a.ste_phase
+    z1 = a.teeth
+    om = a.omega
+    rbp = a.rbp
+    rbg = a.rbg
+    cm = a.damping
+    fric = a.friction
+    ixp = mix[0]
+    iyp = mix[1]
+    itp = mix[2]
+    ixg = mix[3]
+    iyg = mix[4]
+    itg = mix[5]
+    kd = np.zeros((n, n))
+    for j in range(kv.size):
+        kd[kr[j], kc[j]] += kv[j]
+    cd = np.zeros((n, n))
+    for j in range(cv.size):
+        cd[cr[j], cc[j]] += cv[j]
+    v = np.zeros(n)
+    v[iyp] += 1.0
+    v[itp] += rbp
+    v[iyg] -= 1.0
+    v[itg] -= rbg
+    gm = np.empty(n)
+    fo = np.empty(n)
+    # F at the step's start, middle and end, and M2, M3, M4; their rows of q' (the identity
+    # on q') and the augmented row (zero) are set once
+    fs = np.zeros((3, na, na))
+    for p in range(3):
+        for j in range(n):
+            fs[p, j, n + j] = 1.0
+    ms = np.zeros((3, na, na))
     for i in range(ns):
         pa = phi0[i]
         dp = dphi[i]
-        h = dp / a.omega
-        side = 1.0 if (i == 0 or brk[i - 1]) else -1.0
-        for f_s, ph, sd in ((f_0, pa, side), (f_m, pa + 0.5 * dp, 0.0), (f_b, pa + dp, -1.0)):
-            accel_map(a, mesh_eval(g, mcm, ph, sd) + ste(a, ph), zero, q, qd, force, acc, f_s)
-        # M_next = F (I + c M_prev), with M1 = F0
-        for dst, fm, src, cf in ((m2, f_m, f_0, 0.5 * h), (m3, f_m, m2, 0.5 * h), (m4, f_b, m3, h)):
-            for rr in range(na):
+        h = dp / om
+        after_jump = i == 0 or brk[i - 1]
+        for p in range(3):
+            if p == 0 and not after_jump:  # the end of the step before
+                for c in range(n, n2):
+                    for j in range(na):
+                        fs[0, c, j] = fs[2, c, j]
+                continue
+            if p == 0:
+                ph = pa
+                sd = 1.0
+            elif p == 1:
+                ph = pa + 0.5 * dp
+                sd = 0.0
+            else:
+                ph = pa + dp
+                sd = -1.0
+            k, fa, bp, bg = mesh_eval(g, mcm, ph, sd)
+            e, ed = ste_series(samp, sord, sph, z1, om, ph)
+            for j in range(n):
+                gm[j] = -v[j]
+            gm[ixp] += fric * fa
+            gm[ixg] -= fric * fa
+            gm[itp] -= fric * bp
+            gm[itg] += fric * bg
+            # each column: the generalised force of a unit state (or of the constant forcing),
+            # then the accelerations as :func:`accel` takes them from it
+            for j in range(na):
+                if j < n:
+                    fp = k * v[j]
+                    for c in range(n):
+                        fo[c] = fp * gm[c] - kd[c, j]
+                elif j < n2:
+                    fp = cm * v[j - n]
+                    for c in range(n):
+                        fo[c] = fp * gm[c] - cd[c, j - n]
+                else:
+                    fp = -(k * e + cm * ed)
+                    for c in range(n):
+                        fo[c] = f0[c] + fp * gm[c]
+                sr = 0.0
+                if rigid:
+                    for c in range(n):
+                        sr += phir[c] * fo[c]
+                for c in range(n):
+                    fs[p, n + c, j] = minv[c] * fo[c] - sr * ur[c]
+        # M_next = F (I + cf M_prev), M1 = F0: the rows of q' take the rows of q'' of M_prev
+        for st in range(3):
+            fi = 2 if st == 2 else 1
+            cf = h if st == 2 else 0.5 * h
+            for rr in range(n):
                 for c in range(na):
-                    dst[rr, c] = fm[rr, c]
-                for j in range(na):
-                    v = cf * fm[rr, j]
-                    if v != 0.0:
-                        for c in range(na):
-                            dst[rr, c] += v * src[j, c]
+                    if st == 0:
+                        ms[0, rr, c] = fs[fi, rr, c] + cf * fs[0, n + rr, c]
+                    else:
+                        ms[st, rr, c] = fs[fi, rr, c] + cf * ms[st - 1, n + rr, c]
+            for rr in range(n, n2):
+                for c in range(na):
+                    ms[st, rr, c] = fs[fi, rr, c]
+                for j in range(n2):
+                    w = cf * fs[fi, rr, j]
+                    if w != 0.0:
+                        if st == 0:
+                            for c in range(na):
+                                ms[0, rr, c] += w * fs[0, j, c]
+                        else:
+                            for c in range(na):
+                                ms[st, rr, c] += w * ms[st - 1, j, c]
         h6 = h / 6.0
         for rr in range(n2):
             for c in range(n2):
                 pt[i, c, rr] = (1.0 if rr == c else 0.0) + h6 * (
-                    f_0[rr, c] + 2.0 * m2[rr, c] + 2.0 * m3[rr, c] + m4[rr, c]
+                    fs[0, rr, c] + 2.0 * ms[0, rr, c] + 2.0 * ms[1, rr, c] + ms[2, rr, c]
                 )
-            r[i, rr] = h6 * (f_0[rr, n2] + 2.0 * m2[rr, n2] + 2.0 * m3[rr, n2] + m4[rr, n2])
+            r[i, rr] = h6 * (
+                fs[0, rr, n2] + 2.0 * ms[0, rr, n2] + 2.0 * ms[1, rr, n2] + ms[2, rr, n2]
+            )
         for c in range(n):
-            c0[i, c] = f_0[n + c, n2]
-            ce[i, c] = f_b[n + c, n2]
+            c0[i, c] = fs[0, n + c, n2]
+            ce[i, c] = fs[2, n + c, n2]
             for j in range(n2):
-                at0[i, j, c] = f_0[n + c, j]
-                ate[i, j, c] = f_b[n + c, j]
+                at0[i, j, c] = fs[0, n + c, j]
+                ate[i, j, c] = fs[2, n + c, j]
 
 
 @nb.njit(cache=True, nogil=True)
@@ -1296,17 +1423,27 @@ def _matvec(f, x, out, n2):
 
 
 @nb.njit(cache=True, nogil=True)
-def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out, out, out_idx, out_stop, qmax):  # fmt: skip
+def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh, t_out0, dt_out, out, out_idx, out_stop, qmax, store_x, store_a, store_mc0, period):  # fmt: skip
     """:func:`kernel` for the linear model with the steps' :class:`StepMaps` of each class of
     mesh period, ``maps.cls[mesh count % occurrences]``: a matrix-vector product a step, and two
-    more (the accelerations) on the steps with output. ``mesh`` is the mesh period's angle [rad]
-    and ``omega`` the speed [rad/s].
+    more (the accelerations) on the steps with output, of which a step that does not start
+    after a jump (``brk`` of the step before) takes its start's from the step before, whose
+    end's it is (:func:`step_maps_kernel` builds them so; not with a transmission error that
+    varies between mesh periods, whose inputs are evaluated at each end). ``mesh`` is the mesh
+    period's angle [rad] and ``omega`` the speed [rad/s].
 
     The rigid-body coordinate ``rho . q`` has no force, so each step moves it by exactly
     ``h rho . q'`` and leaves ``rho . q'`` as it was; the rounding of the maps' entries would
     add to both every step, so what a step adds beyond that is taken out along the rigid mode
     ``urho`` (``rho . urho = 1``; all zero without a rigid mode). What is left is the rounding
-    of those dot products, as in the direct kernel (1e-14 rad over seconds)."""
+    of those dot products, as in the direct kernel (1e-14 rad over seconds).
+
+    A motion that repeats after ``period`` mesh periods (> 0; 0: none) from mesh count
+    ``store_mc0`` (a periodic steady state) is integrated over those only: their steps'
+    start states go to ``store_x`` (``period * steps + 1`` rows, the last the end state) and
+    the accelerations at their ends to ``store_a`` (``[start, end]`` a row), and the later mesh
+    periods take their steps from there, for the dense output. The calls must run through the
+    stored mesh periods before any later one."""
     cls = maps.cls
     pt = maps.pt
     r = maps.r
@@ -1342,20 +1479,49 @@ def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out,
     xn = np.empty(n2)
     a0 = np.empty(n)
     ae = np.empty(n)
+    have_ae = False
     for im in range(n_mesh):
         mc = mc0 + im
         g = cls[mc % nocc]
         base = mc * mesh
+        k = mc - store_mc0
+        storing = period > 0 and 0 <= k < period
+        if period > 0 and k >= period:  # a repetition: the stored steps, for the output
+            row0 = (k % period) * ns
+            for i in range(ns):
+                if out_idx >= out_stop:
+                    break
+                pa = phi0[i]
+                dp = dphi[i]
+                h = dp / omega
+                tb = (base + pa + dp) / omega
+                if t_out0 + out_idx * dt_out > tb + 1e-9 * h:
+                    continue
+                row = row0 + i
+                for j in range(n2):
+                    xv[j] = store_x[row, j]
+                    xn[j] = store_x[row + 1, j]
+                for j in range(n):
+                    a0[j] = store_a[row, 0, j]
+                    ae[j] = store_a[row, 1, j]
+                ta = (base + pa) / omega
+                out_idx = write_step_outputs(
+                    out, out_idx, out_stop, t_out0, dt_out, ta, tb, h, xv, xn, a0, ae, n, with_acc
+                )
+            row = row0 + ns  # the state at the repetition's end
+            for j in range(n2):
+                xv[j] = store_x[row, j]
+            have_ae = False
+            continue
         for i in range(ns):
             pa = phi0[i]
             dp = dphi[i]
             h = dp / omega
             tb = (base + pa + dp) / omega
-            p = pt[g, i]
             for c in range(n2):
                 xn[c] = r[g, i, c]
-            if varying:  # the transmission error of this mesh period, at the step's points
-                if i == 0:  # the period's coefficients, at its absolute start angle
+            if varying:
+                if i == 0:
                     ste_coefficients(samp, sord, sph, z1, bmat, base, cbr, cbi, cdr, cdi)
                 if i == 0:
                     e0, d0 = ste_point(bvr, bvi, 0, cbr, cbi, cdr, cdi)
@@ -1367,7 +1533,6 @@ def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out,
                 e2, d2 = ste_point(bvr, bvi, i + 1, cbr, cbi, cdr, cdi)
                 ev[4] = e2
                 ev[5] = d2 * om
-                # rin takes the ends' (e, e'), the middle's folded in (its Hermite interpolant)
                 e0 = ev[0]
                 d0 = ev[1]
                 for c in range(n2):
@@ -1380,7 +1545,7 @@ def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out,
             for c in range(n2):
                 xc = xv[c]
                 for j in range(n2):
-                    xn[j] += p[c, j] * xc
+                    xn[j] += pt[g, i, c, j] * xc
             dq = 0.0
             dv = 0.0
             for j in range(n):
@@ -1394,44 +1559,46 @@ def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out,
                 bad += abs(xn[j])
             if not (bad < qmax):
                 return 1, out_idx, tb
-            if out_idx < out_stop and t_out0 + out_idx * dt_out <= tb + 1e-9 * h:
-                u0 = at0[g, i]
-                u1 = ate[g, i]
+            with_out = out_idx < out_stop and t_out0 + out_idx * dt_out <= tb + 1e-9 * h
+            if with_out or storing:
+                if have_ae and i > 0 and not brk[i - 1] and not varying:
+                    for j in range(n):
+                        a0[j] = ae[j]
+                else:
+                    for j in range(n):
+                        a0[j] = c0[g, i, j]
+                    if varying:
+                        for j in range(n):
+                            a0[j] += ain[g, i, 0, j] * ev[0] + ain[g, i, 1, j] * ev[1]
+                    for c in range(n2):
+                        xc = xv[c]
+                        for j in range(n):
+                            a0[j] += at0[g, i, c, j] * xc
                 for j in range(n):
-                    a0[j] = c0[g, i, j]
                     ae[j] = ce[g, i, j]
                 if varying:
                     for j in range(n):
-                        a0[j] += ain[g, i, 0, j] * ev[0] + ain[g, i, 1, j] * ev[1]
                         ae[j] += ain[g, i, 2, j] * ev[4] + ain[g, i, 3, j] * ev[5]
                 for c in range(n2):
-                    xc = xv[c]
                     yc = xn[c]
                     for j in range(n):
-                        a0[j] += u0[c, j] * xc
-                        ae[j] += u1[c, j] * yc
+                        ae[j] += ate[g, i, c, j] * yc
+                have_ae = True
+            else:
+                have_ae = False
+            if storing:
+                row = k * ns + i
+                for j in range(n2):
+                    store_x[row, j] = xv[j]
+                    store_x[row + 1, j] = xn[j]
+                for j in range(n):
+                    store_a[row, 0, j] = a0[j]
+                    store_a[row, 1, j] = ae[j]
+            if with_out:
                 ta = (base + pa) / omega
-                while out_idx < out_stop:
-                    to = t_out0 + out_idx * dt_out
-                    if to > tb + 1e-9 * h:
-                        break
-                    h00, h10, h01, h11, d00, d10, d01, d11 = hermite(to, ta, h)
-                    for j in range(n):
-                        out[out_idx, j] = (
-                            h00 * xv[j] + h10 * h * xv[n + j] + h01 * xn[j] + h11 * h * xn[n + j]
-                        )
-                        out[out_idx, n + j] = (
-                            h00 * xv[n + j] + h10 * h * a0[j] + h01 * xn[n + j] + h11 * h * ae[j]
-                        )
-                    if with_acc:
-                        for j in range(n):
-                            out[out_idx, 2 * n + j] = (
-                                d00 * xv[n + j]
-                                + d10 * h * a0[j]
-                                + d01 * xn[n + j]
-                                + d11 * h * ae[j]
-                            )
-                    out_idx += 1
+                out_idx = write_step_outputs(
+                    out, out_idx, out_stop, t_out0, dt_out, ta, tb, h, xv, xn, a0, ae, n, with_acc
+                )
             for j in range(n2):
                 xv[j] = xn[j]
     for j in range(n2):
@@ -1442,7 +1609,8 @@ def kernel_linear(maps, x, mc0, n_mesh, phi0, dphi, omega, mesh, t_out0, dt_out,
 @nb.njit(cache=True, nogil=True)
 def triangle_averages(buf, lo, count, n, dth, tri):
     """Triangle-weighted averages (half-width ``dth``) centred on the points ``buf[lo + i + 1]``
-    (i < count) of [q, q'] at spacing ``dth``, into ``tri`` as [q, q', q''].
+    (i < count) of [q, q'] at spacing ``dth``, into ``tri`` as [q, q', q''], one signal a row
+    (``tri[c, i]``: the filter loops then run along contiguous signals).
 
     The triangle is the interval average taken twice, so each is exact from the points: q''
     from the second difference of q, q' from the difference of the two interval averages of q
@@ -1452,9 +1620,9 @@ def triangle_averages(buf, lo, count, n, dth, tri):
     w12 = dth / 12.0
     inv = 1.0 / dth
     c2 = dth * dth / 12.0
-    for i in range(count):
-        a = lo + i
-        for c in range(n):
+    for c in range(n):
+        for i in range(count):
+            a = lo + i
             q0 = buf[a, c]
             q1 = buf[a + 1, c]
             q2 = buf[a + 2, c]
@@ -1464,41 +1632,94 @@ def triangle_averages(buf, lo, count, n, dth, tri):
             acc = (q2 - 2.0 * q1 + q0) * inv * inv
             left = 0.5 * (q0 + q1) - w12 * (v1 - v0)
             right = 0.5 * (q1 + q2) - w12 * (v2 - v1)
-            tri[i, c] = q1 + c2 * acc
-            tri[i, n + c] = (right - left) * inv
-            tri[i, 2 * n + c] = acc
+            tri[c, i] = q1 + c2 * acc
+            tri[n + c, i] = (right - left) * inv
+            tri[2 * n + c, i] = acc
 
 
 @nb.njit(cache=True, nogil=True)
 def symmetric_fir(x, h, y, r0, m):
-    """``y[r0 + i] = sum_j h[j] x[i + j]`` for i < m, h symmetric of odd length, over rows."""
+    """``y[r0 + i, k] = sum_j h[j] x[k, i + j]`` for i < m, h symmetric of odd length: along
+    each signal (row) of ``x``, into the columns of ``y``; one tap at a time over all the
+    outputs, on contiguous slices (which vectorises)."""
     c = (h.size - 1) // 2
-    nc = x.shape[1]
-    for i in range(m):
-        j0 = i + c
-        r = r0 + i
+    nc = x.shape[0]
+    acc = np.empty(m)
+    for k in range(nc):
+        xk = x[k]
         w = h[c]
-        for k in range(nc):
-            y[r, k] = w * x[j0, k]
+        xm = xk[c : c + m]
+        for i in range(m):
+            acc[i] = w * xm[i]
         for d in range(1, c + 1):
             w = h[c + d]
-            for k in range(nc):
-                y[r, k] += w * (x[j0 - d, k] + x[j0 + d, k])
+            xa = xk[c - d : c - d + m]
+            xb = xk[c + d : c + d + m]
+            for i in range(m):
+                acc[i] += w * (xa[i] + xb[i])
+        for i in range(m):
+            y[r0 + i, k] = acc[i]
 
 
 @nb.njit(cache=True, nogil=True)
-def halfband(x, h, y, r0, m):
-    """``y[r0 + i] = sum_j h[j] x[2 i + j]`` for i < m: a half-band FIR (odd length, symmetric,
-    zero at even offsets from the centre) with decimation by 2, over the rows of ``x``."""
-    c = (h.size - 1) // 2
-    nc = x.shape[1]
-    for i in range(m):
-        j0 = 2 * i + c
-        r = r0 + i
+def halfband(x, h, y, m):
+    """``y[k, i] = sum_j h[j] x[k, 2 i + j]`` for i < m: a half-band FIR (length 4k + 3,
+    symmetric, zero at even offsets from the centre) with decimation by 2, along each signal
+    (row) of ``x``. Its centre tap meets the odd samples and the others the even ones, so each
+    signal is split into its even and odd samples and the taps run one at a time over all the
+    outputs, on contiguous slices (which vectorises)."""
+    c = (h.size - 1) // 2  # odd
+    nc = x.shape[0]
+    nx = x.shape[1]
+    xe = np.empty((nx + 1) // 2)
+    xo = np.empty(nx // 2 + 1)
+    for k in range(nc):
+        xk = x[k]
+        for j in range(nx // 2):
+            xe[j] = xk[2 * j]
+            xo[j] = xk[2 * j + 1]
+        if nx % 2:
+            xe[nx // 2] = xk[nx - 1]
+        yk = y[k]
         w = h[c]
-        for k in range(nc):
-            y[r, k] = w * x[j0, k]
+        co = (c - 1) // 2
+        xm = xo[co : co + m]
+        for i in range(m):
+            yk[i] = w * xm[i]
         for d in range(1, c + 1, 2):
             w = h[c + d]
-            for k in range(nc):
-                y[r, k] += w * (x[j0 - d, k] + x[j0 + d, k])
+            xa = xe[(c - d) // 2 : (c - d) // 2 + m]
+            xb = xe[(c + d) // 2 : (c + d) // 2 + m]
+            for i in range(m):
+                yk[i] += w * (xa[i] + xb[i])
+
+
+@nb.njit(cache=True, nogil=True)
+def mesh_period_matrix(maps, g, phi):
+    """The state part of a whole mesh period of class ``g`` of the step maps: ``phi`` (2n x 2n)
+    the product of the steps' P, last first (the monodromy matrix of the mesh period, without
+    the kernel's rigid-mode rounding correction)."""
+    pt = maps.pt
+    ns = pt.shape[1]
+    n2 = pt.shape[2]
+    cur = np.zeros((n2, n2))
+    nxt = np.empty((n2, n2))
+    for j in range(n2):
+        cur[j, j] = 1.0
+    for i in range(ns):
+        p = pt[g, i]  # P^T: P[j, c] = p[c, j]
+        for j in range(n2):
+            for k in range(n2):
+                nxt[j, k] = 0.0
+        for c in range(n2):
+            for j in range(n2):
+                v = p[c, j]
+                if v != 0.0:
+                    for k in range(n2):
+                        nxt[j, k] += v * cur[c, k]
+        for j in range(n2):
+            for k in range(n2):
+                cur[j, k] = nxt[j, k]
+    for j in range(n2):
+        for k in range(n2):
+            phi[j, k] = cur[j, k]

@@ -41,6 +41,7 @@ from __future__ import annotations
 import collections
 import hashlib
 import math
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg import eigh
@@ -62,6 +63,9 @@ __all__ = [
     "step_maps",
     "step_map_bytes",
     "maps_for",
+    "PeriodStore",
+    "period_store",
+    "period_store_bytes",
     "run_kernel",
     "STABILITY_LIMIT",
     "DEFAULT_STEP_FACTOR",
@@ -225,22 +229,22 @@ def make_schedule(
             f"a step that takes at most {MAX_STEPS_PER_MESH} steps per mesh period: this one "
             f"takes {total:.3g} (the default takes a few hundred)",
         )
-    phi0, dphi, brk = [], [], []
     is_break = np.zeros(pts.size, bool)
     for b in breaks:
         is_break[np.argmin(np.abs(pts - b))] = True
     is_break[-1] = True  # the next tooth enters at the end of the mesh period
-    for a, b, jb in zip(pts[:-1], pts[1:], is_break[1:], strict=True):
-        length = b - a
-        n_sub = max(1, math.ceil(length / (omega * h_target) - 1e-9))
-        n_sub = max(n_sub, math.ceil(dk * length / mesh.delta / MAX_STIFFNESS_CHANGE - 1e-9))
-        for j in range(n_sub):
-            phi0.append(a + j * length / n_sub)
-            dphi.append(length / n_sub)
-            brk.append(bool(jb) and j == n_sub - 1)
-    return Schedule(
-        np.array(phi0), np.array(dphi), np.array(brk, dtype=np.bool_), omega, wmax, step_factor
+    # each interval in n_sub equal steps: step j of the interval from a starts at
+    # a + j * length / n_sub
+    n_sub = np.maximum(1, np.ceil(lengths / (omega * h_target) - 1e-9)).astype(np.int64)
+    n_sub = np.maximum(
+        n_sub, np.ceil(dk * lengths / mesh.delta / MAX_STIFFNESS_CHANGE - 1e-9).astype(np.int64)
     )
+    first = np.cumsum(n_sub) - n_sub
+    j = np.arange(int(n_sub.sum())) - np.repeat(first, n_sub)
+    length, count = np.repeat(lengths, n_sub), np.repeat(n_sub, n_sub)
+    phi0 = np.repeat(pts[:-1], n_sub) + j * length / count
+    brk = np.repeat(is_break[1:], n_sub) & (j == count - 1)
+    return Schedule(phi0, length / count, brk, omega, wmax, step_factor)
 
 
 #: Singular values of the transmission error's point matrix kept, relative to the largest.
@@ -510,6 +514,65 @@ def maps_for(
     return step_maps(model, schedule, args, classes=classes)
 
 
+class PeriodStore(NamedTuple):
+    """The steps of a motion that repeats, for :func:`run_kernel` with step maps
+    (:func:`period_store`).
+
+    Parameters
+    ----------
+    x : ndarray (period * steps + 1, 2 n)
+        The state at each step's start, and the last step's end.
+    a : ndarray (period * steps, 2, n)
+        The accelerations at each step's start and end.
+    mc0 : int
+        The first mesh period stored.
+    period : int
+        Mesh periods after which the motion repeats (0: none).
+    """
+
+    x: np.ndarray
+    a: np.ndarray
+    mc0: int
+    period: int
+
+
+NO_STORE = PeriodStore(np.zeros((1, 1)), np.zeros((1, 2, 1)), 0, 0)
+
+
+def period_store(model: DynamicModel, schedule: Schedule, mc0: int, period: int) -> PeriodStore:
+    """An empty :class:`PeriodStore` for ``period`` mesh periods from mesh period ``mc0``.
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The assembled model.
+    schedule : Schedule
+        Its step grid.
+    mc0 : int
+        The first mesh period stored.
+    period : int
+        Mesh periods after which the motion repeats.
+    """
+    rows = period * schedule.steps_per_mesh
+    n = model.n
+    return PeriodStore(np.empty((rows + 1, 2 * n)), np.empty((rows, 2, n)), int(mc0), int(period))
+
+
+def period_store_bytes(model: DynamicModel, schedule: Schedule, period: int) -> int:
+    """Memory a :class:`PeriodStore` of ``period`` mesh periods takes [bytes].
+
+    Parameters
+    ----------
+    model : DynamicModel
+        The assembled model.
+    schedule : Schedule
+        Its step grid.
+    period : int
+        Mesh periods stored.
+    """
+    return 8 * 4 * model.n * (period * schedule.steps_per_mesh + 1)
+
+
 def run_kernel(
     model: DynamicModel,
     schedule: Schedule,
@@ -525,6 +588,7 @@ def run_kernel(
     out_idx: int = 0,
     out_stop: int = 0,
     drive: kn.DriveArgs = kn.STEADY,
+    store: PeriodStore | None = None,
 ) -> tuple[int, float]:
     """Integrate some mesh periods; ``x`` is updated in place.
 
@@ -554,6 +618,10 @@ def run_kernel(
     drive : DriveArgs, optional
         A speed and load that vary (:meth:`gearvib.dynamics.operating.Clock.kernel_args`; the
         direct kernel then takes the steps, whatever ``maps``); default constant.
+    store : PeriodStore, optional
+        With ``maps``: the motion repeats after ``store.period`` mesh periods from
+        ``store.mc0``; those are integrated and kept, the later ones take their steps from them
+        (:func:`period_store`).
 
     Returns
     -------
@@ -573,10 +641,11 @@ def run_kernel(
         out = np.zeros((1, 3 * model.n))
         out_stop = 0
     if maps is not None and drive.omega.size == 0:
+        st = NO_STORE if store is None else store
         status, out_idx, t = kn.kernel_linear(
-            maps, x, int(mc0), int(n_mesh), schedule.phi0, schedule.dphi, model.omega,
-            model.mesh.mesh_angle, float(t_out0), float(dt_out), out, int(out_idx),
-            int(out_stop), 1.0,
+            maps, x, int(mc0), int(n_mesh), schedule.phi0, schedule.dphi, schedule.brk,
+            model.omega, model.mesh.mesh_angle, float(t_out0), float(dt_out), out,
+            int(out_idx), int(out_stop), 1.0, st.x, st.a, int(st.mc0), int(st.period),
         )  # fmt: skip
     else:
         basis = ste_basis(schedule, args.ste_amplitude, args.ste_order, args.teeth)

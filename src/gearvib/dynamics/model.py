@@ -109,6 +109,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 from scipy.linalg import eigh
@@ -276,14 +277,22 @@ class DynamicModel:
 
     def sampled_stiffness(self) -> np.ndarray:
         """k_m [N/m] of the model on the table's nodes over one stiffness period (right limits)."""
+        return self._node_stiffness.copy()
+
+    @cached_property
+    def _node_stiffness(self) -> np.ndarray:
+        """:meth:`sampled_stiffness`, evaluated once (a run asks for it and its mean several
+        times: the step grid, the decay rate, the metadata)."""
         n = int(round(self.mesh.period_angle / self.mesh.delta))
         # the mesh alone (mesh_terms would also sum the transmission error's series)
-        return self.mesh.evaluate(np.arange(n) * self.mesh.delta, 1)[:, 0]
+        k = self.mesh.evaluate(np.arange(n) * self.mesh.delta, 1)[:, 0]
+        k.flags.writeable = False
+        return k
 
-    @property
+    @cached_property
     def mean_mesh_stiffness(self) -> float:
         """Mean of k_m over the stiffness period, on the table's nodes [N/m]."""
-        return float(np.mean(self.sampled_stiffness()))
+        return float(np.mean(self._node_stiffness))
 
     def linear_matrices(self, stiffness: float | None = None) -> tuple[np.ndarray, ...]:
         """M, C, K of the frictionless model with a constant mesh stiffness.

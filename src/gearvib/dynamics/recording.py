@@ -169,7 +169,7 @@ def filter_half_length(oversample: int = OVERSAMPLE) -> int:
     return stages + (equaliser(oversample).size - 1) // 2 * oversample
 
 
-def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None, clock=None):  # fmt: skip
+def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None, clock=None, store=None):  # fmt: skip
     """Integrate from a mesh period and record the anti-aliased motion.
 
     Point samples of q and q' at ``factor fs`` give triangle-weighted averages (the interval
@@ -203,6 +203,9 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
     clock : Clock, optional
         A speed and load that vary (:class:`~.operating.Clock`; the direct kernel then takes
         the steps); default the model's constant speed.
+    store : PeriodStore, optional
+        With ``maps``, a motion that repeats (:func:`~.integrate.period_store`): its period is
+        integrated, the rest of the record interpolated from its steps.
 
     Returns
     -------
@@ -271,6 +274,7 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
             out_idx=filled,
             out_stop=min(buf.shape[0], n_pts - g0),
             drive=drive,
+            store=store,
         )
         avail = g0 + filled
         if point:
@@ -327,11 +331,12 @@ def decimate(buf, lo, m, n, dth, stages, eq, out, k0) -> None:
     counts = [m + eq.size - 1]
     for h in stages[::-1]:
         counts.append(2 * (counts[-1] - 1) + h.size)
-    counts = counts[::-1]  # rows in front of each stage, the triangle averages first
-    x = np.empty((counts[0], 3 * n))
+    counts = counts[::-1]  # samples in front of each stage, the triangle averages first
+    # one signal a row in between: the loops run along contiguous signals
+    x = np.empty((3 * n, counts[0]))
     kn.triangle_averages(buf, lo, counts[0], n, dth, x)
     for i, h in enumerate(stages):
-        y = np.empty((counts[i + 1], 3 * n))
-        kn.halfband(x, h, y, 0, counts[i + 1])
+        y = np.empty((3 * n, counts[i + 1]))
+        kn.halfband(x, h, y, counts[i + 1])
         x = y
     kn.symmetric_fir(x, eq, out, k0, m)

@@ -87,7 +87,8 @@ class Response:
 
     @property
     def periodicity_error(self) -> float:
-        """Largest change of a DOF over the first recorded stiffness period, relative to its range."""
+        """Largest change of a DOF over the first recorded stiffness period, relative to its range
+        (of a replayed record: over the period it integrated, a mesh period when all are alike)."""
         return float(self.metadata.get("periodicity_error", float("nan")))
 
     @property

@@ -34,6 +34,8 @@ from .integrate import (
     kernel_args,
     make_schedule,
     maps_for,
+    period_store,
+    period_store_bytes,
     run_kernel,
     step_maps,
 )
@@ -42,7 +44,7 @@ from .model import DynamicModel, build_model
 from .operating import Clock, Profile, as_profile
 from .parameters import DynamicParameters, read_supports
 from .response import Response
-from .steady import START_CHOICES, plan_start
+from .steady import START_CHOICES, _without_rigid, plan_start
 
 __all__ = [
     "simulate",
@@ -68,16 +70,20 @@ MAX_OUTPUT_BYTES = 8 * 2**30
 OUTPUT_ARRAYS_PER_DOF = 10  # measured: 6.2 GB at 10.2 M samples of 6 DOFs
 
 #: Replay the steady response of a linear model at constant speed and load from the periodic
-#: start: integrate one period of the recorded samples (plus the start's decay) and repeat it
-#: (see :func:`simulate`); False: always integrate the whole record.
+#: start: integrate one period of the recorded samples and repeat it (see :func:`simulate`);
+#: False: always integrate the whole record.
 REPLAY = True
-#: Decay of the slowest mode that the record integrates before the period it repeats starts
-#: (the periodic start is the steady state to about 1e-7 of a state's range only).
+#: Decay of the slowest mode that the record integrates before the period it repeats starts,
+#: when the start is not the steady state to rounding (:attr:`.steady.StartPlan.exact`; the
+#: periodic start of a linear model is, to 1e-13 of a state's range).
 REPLAY_DECAY = 1e-6
 #: Largest change of a state over the repeated period, relative to its range (as the
-#: periodicity error), for the repetition to stand in for the integration; beyond it the whole
-#: record is integrated.
+#: periodicity error, the rigid-body rotation's rounding left out), for the repetition to stand
+#: in for the integration; beyond it the whole record is integrated.
 REPLAY_TOLERANCE = 1e-9
+#: Largest memory the steps of the stiffness period a replay integrates may take [bytes]
+#: (:func:`~.integrate.period_store`); beyond it the replayed period is integrated whole.
+REPLAY_STORE_BYTES = 32 * 2**20
 #: Largest denominator of the speed [rpm], the sampling rate [Hz] and the stiffness period
 #: [revolutions] taken as exact fractions (1733.3 rpm is 17333/10).
 REPLAY_DENOMINATOR = 10**6
@@ -299,12 +305,19 @@ def simulate(
     with the stiffness period T (``occurrences`` mesh periods); its samples repeat after the
     smallest whole number of periods T that is a whole number L of samples, found exactly from
     the speed [rpm], ``fs`` [Hz] and T [revolutions] as fractions (for the study's pair at
-    1800 rpm and 51.2 kHz, 3 revolutions are 5120 samples). When L is at most half the record,
-    the first samples are integrated until the slowest mode of the start's error has decayed by
-    1e-6, then one period of L samples, which is repeated to the record's end; the mesh signals
-    are then derived from the whole record as usual. The repeated period is checked: a state
-    that changes over it by more than 1e-9 of its range has the whole record integrated. The
-    record is the integrated one to rounding (5e-11 of a channel's range on the study's pair);
+    1800 rpm and 51.2 kHz, 3 revolutions are 5120 samples). The periodic start is that steady
+    state to rounding, so when L is at most half the record one period of L samples is
+    recorded and repeated to the record's end, and the mesh signals, which repeat with it,
+    are derived from that period and repeated too (a start that is not the steady state has
+    its first samples integrated until the slowest mode of its error has decayed by 1e-6, and
+    the period after them is repeated). Within those L samples only the first stiffness period
+    is integrated (the first mesh period when all are alike: a healthy pair), the later
+    samples interpolated from its steps. The integrated period is checked: a state that
+    changes over it by more than 1e-9 of its range (the rigid-body rotation's rounding left
+    out) has the whole record integrated; the change over it is the replayed record's
+    ``periodicity_error``. The record is the integrated one to rounding (5e-11 of a channel's
+    range on the study's pair; the angles, whose integrated rigid-body rotation drifts by its
+    rounding, to 3e-10 over a second);
     ``metadata["replayed_period_samples"]`` is L (0 when integrated) and
     ``metadata["replayed_from_sample"]`` the first sample repeated.
     ``gearvib.dynamics.simulation.REPLAY = False`` integrates every record.
@@ -523,6 +536,11 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
     # a transmission error longer than the stiffness period (the hunting period of two gears'
     # errors): the start is settled, not periodic
     aperiodic = ste is not None and revs % _ste_period(ste, model.pair.pinion.teeth) != 0
+    args = kernel_args(model)
+    n_rec = math.ceil((n_out / fs + 2 * margin * t_mesh) / t_mesh) + 2
+    # the step maps before the start when the record alone pays for them (the start then
+    # integrates with them), else once the settling is known
+    maps = maps_for(model, sched, args, n_rec)
     plan = plan_start(
         model,
         sched,
@@ -531,8 +549,10 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         settle_tolerance=opt.settle_tolerance,
         margin=margin,
         aperiodic=aperiodic,
+        maps=maps,
     )
-    args = kernel_args(model)
+    if maps is None:
+        maps = maps_for(model, sched, args, plan.mc_start - plan.mc0 + n_rec)
     replay = None
     if (
         REPLAY
@@ -543,10 +563,8 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         and args.backlash == kn.LINEAR
         and not mesh.gapped
     ):
-        replay = _replay_plan(model, fs, n_out)
+        replay = _replay_plan(model, fs, n_out, plan.exact, point=factor == 1)
     x = plan.x
-    n_rec = math.ceil((n_out / fs + 2 * margin * t_mesh) / t_mesh) + 2
-    maps = maps_for(model, sched, args, plan.mc_start - plan.mc0 + n_rec)
     if plan.mc_start > plan.mc0:
         run_kernel(model, sched, x, plan.mc0, plan.mc_start - plan.mc0, args=args, maps=maps)
     t_out0 = plan.mc_rec * t_mesh
@@ -562,36 +580,48 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
             t_end=t_out0 + n_out / fs + (margin + 6) * t_lead,
         )
     marks = (plan.mc_rec, plan.mc_rec + nocc)
-    out = None
+    time_ = np.arange(n_out) * (1.0 / fs)
     if replay is not None:
-        out, states = _record_replayed(
+        rec, periodicity = _record_replayed(
             model, sched, x, args, plan, t_out0, opt, marks, maps, replay
         )
-        if out is None:  # the period did not repeat to REPLAY_TOLERANCE: integrate it all
+        if rec is None:  # the period did not repeat to REPLAY_TOLERANCE: integrate it all
             replay = None
-    if out is None:
+    if replay is not None:
+        # the integrated samples only: the mesh signals repeat with the motion (the mesh and
+        # the transmission error repeat over the period), so they are derived from those and
+        # the record and the signals laid out by repeating their last period
+        m = replay.samples
+        signals = _mesh_signals(
+            model, time_[:m], rec[:, :n], rec[:, n : 2 * n], rec[:, 2 * n :], t_out0,
+            opt.antialias, None, None, plan.mc_rec * mesh.mesh_angle,
+        )  # fmt: skip
+        signals = {k: _repeat(v, replay, n_out) for k, v in signals.items()}
+        out = _repeat(rec, replay, n_out)
+        q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
+        angle = None
+    else:
         out, states = recording.record(
             model, sched, x, args, plan.mc_start, t_out0, n_out, fs, factor, marks, maps=maps,
             clock=clock,
         )  # fmt: skip
-    if not np.all(np.isfinite(out)):
-        raise GearvibError("the integration produced non-finite output")
-    q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
-    if clock is None:
-        periodicity = _periodicity_error(
-            q, qd, states.get(plan.mc_rec), states.get(plan.mc_rec + nocc)
-        )
-    else:
-        periodicity = math.nan  # no period to compare with
-    time_ = np.arange(n_out) * (1.0 / fs)
-    angle = speed = None
-    if clock is not None:
-        angle, speed = clock.angle(time_ + t_out0)
-        angle = angle - plan.mc_rec * mesh.mesh_angle
-    signals = _mesh_signals(
-        model, time_, q, qd, qdd, t_out0, opt.antialias, angle, speed,
-        plan.mc_rec * mesh.mesh_angle,
-    )  # fmt: skip
+        if not np.all(np.isfinite(out)):
+            raise GearvibError("the integration produced non-finite output")
+        q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
+        if clock is None:
+            periodicity = _periodicity_error(
+                _state_scale(q, qd), states.get(plan.mc_rec), states.get(plan.mc_rec + nocc)
+            )
+        else:
+            periodicity = math.nan  # no period to compare with
+        angle = speed = None
+        if clock is not None:
+            angle, speed = clock.angle(time_ + t_out0)
+            angle = angle - plan.mc_rec * mesh.mesh_angle
+        signals = _mesh_signals(
+            model, time_, q, qd, qdd, t_out0, opt.antialias, angle, speed,
+            plan.mc_rec * mesh.mesh_angle,
+        )  # fmt: skip
     meta = _metadata(model, sched, opt, plan, maps, periodicity)
     meta["replayed_period_samples"] = 0 if replay is None else replay.period
     meta["replayed_from_sample"] = 0 if replay is None else replay.start
@@ -632,7 +662,9 @@ def _exact(x: float) -> Fraction | None:
     return r if abs(float(r) - x) <= 8 * math.ulp(x) else None
 
 
-def _replay_plan(model: DynamicModel, fs: float, n_out: int) -> _Replay | None:
+def _replay_plan(
+    model: DynamicModel, fs: float, n_out: int, exact: bool, point: bool = False
+) -> _Replay | None:
     """The replay of the steady response of a linear model at constant speed and load from the
     periodic start, or None when it does not pay or the record does not repeat in whole
     samples.
@@ -640,10 +672,14 @@ def _replay_plan(model: DynamicModel, fs: float, n_out: int) -> _Replay | None:
     The response repeats with the stiffness period, ``occurrences`` mesh periods; its samples
     at k / fs after the smallest whole number p of stiffness periods that is a whole number L of
     samples, found exactly from the speed [rpm], fs [Hz] and the stiffness period [revolutions]
-    as fractions. The record integrates the first samples until the slowest mode of the start's
-    error has decayed by :data:`REPLAY_DECAY` (whole mesh periods) and one period of L samples
-    after them, which it then repeats; only when L is at most half the record and the samples
-    integrated fewer than the record's.
+    as fractions. The record integrates one period of L samples from the start, which it then
+    repeats, or, when the start is not ``exact`` (the steady state to rounding), the first
+    samples until the slowest mode of the start's error has decayed by :data:`REPLAY_DECAY`
+    (whole mesh periods) and one period after them; only when L is at most half the record and
+    the samples integrated fewer than the record's. With ``point`` samples (no anti-aliasing)
+    the first sample, at the start of a mesh period, takes the accelerations after the tooth's
+    entry and the later ones at that phase those before it (they end a step): the repetition
+    starts at the second sample then.
     """
     mesh = model.mesh
     nocc = mesh.occurrences
@@ -659,13 +695,17 @@ def _replay_plan(model: DynamicModel, fs: float, n_out: int) -> _Replay | None:
     ste = model.parameters.transmission_error
     if ste is not None and (periods * revs / ste.period_revolutions).denominator != 1:
         return None  # pragma: no cover - an aperiodic error is not replayed (plan_start)
-    sigma = model.decay_rate()
-    if not sigma > 0:
-        return None
+    t_decay = 0.0
+    if not exact:  # the start's error decays first
+        sigma = model.decay_rate()
+        if not sigma > 0:
+            return None
+        t_decay = 0.0 if math.isinf(sigma) else math.log(1.0 / REPLAY_DECAY) / sigma
     t_mesh = mesh.mesh_angle / model.omega
-    t_decay = 0.0 if math.isinf(sigma) else math.log(1.0 / REPLAY_DECAY) / sigma
     mc_offset = math.ceil(t_decay / t_mesh - 1e-9)
     start = math.ceil(mc_offset * per_period / nocc)  # the first sample from that mesh period
+    if point:
+        start = max(start, 1)
     if start + period >= n_out:
         return None
     return _Replay(
@@ -678,38 +718,93 @@ def _replay_plan(model: DynamicModel, fs: float, n_out: int) -> _Replay | None:
 
 
 def _record_replayed(model, sched, x, args, plan, t_out0, opt: RunOptions, marks, maps, replay):
-    """Record the samples of a replay (:func:`_replay_plan`) from state ``x`` (left as it was)
-    and lay the record out by repeating its last period; (None, None) when the state changed by
-    more than :data:`REPLAY_TOLERANCE` over that period (the record is then integrated)."""
+    """Record the samples of a replay (:func:`_replay_plan`) from state ``x`` (left as it was):
+    those integrated (``replay.samples`` rows, laid out to the record by :func:`_repeat`) and
+    the record's periodicity error; (None, None) when the state changed by more than
+    :data:`REPLAY_TOLERANCE` over the repeated period (the record is then integrated).
+
+    From a start that is the steady state (``plan.exact``) with step maps, the motion repeats
+    after each stiffness period, or each mesh period when they are all alike (one class of
+    step maps and no transmission error varying between them): the first such period is
+    integrated and the rest of the samples interpolated from its steps
+    (:func:`~.integrate.period_store`, when it takes at most :data:`REPLAY_STORE_BYTES`), and
+    the change over it is the one checked and the periodicity error.
+    """
     n = model.n
+    nocc = model.mesh.occurrences
     a = plan.mc_rec + replay.mc_offset
     b = a + replay.mesh_periods
+    store = None
+    period = nocc  # of the periodicity error
+    if plan.exact and maps is not None:
+        alike = int(np.max(maps.cls)) == 0 and maps.ste_amplitude.size == 0
+        stored = 1 if alike else nocc
+        if (
+            stored < replay.mesh_periods
+            and period_store_bytes(model, sched, stored) <= REPLAY_STORE_BYTES
+        ):
+            store = period_store(model, sched, plan.mc_rec, stored)
+            period = stored
+            b = a + stored  # the period integrated
     rec, states = recording.record(
         model, sched, x.copy(), args, plan.mc_start, t_out0, replay.samples, opt.fs, opt.factor,
-        (*marks, a, b), maps=maps,
+        (*marks, a, b, plan.mc_rec + period), maps=maps, store=store,
     )  # fmt: skip
     if not np.all(np.isfinite(rec)):
-        return rec, states  # reported as the integration's
-    change = _periodicity_error(rec[:, :n], rec[:, n : 2 * n], states.get(a), states.get(b))
+        raise GearvibError("the integration produced non-finite output")
+    # the rows of the whole record that the scale takes (every 8th), among those integrated
+    rows = np.arange(0, opt.n_out, 8)
+    later = rows >= replay.samples
+    rows[later] = replay.start + (rows[later] - replay.start) % replay.period
+    states_ = rec.take(rows, axis=0)
+    scale = _state_scale(states_[:, :n], states_[:, n : 2 * n], step=1)
+    # the change of the motion: the rigid-body rotation's rounding (its rate's random walk,
+    # 1e-15 rad over a hunting period) is not one, and the repetition does not carry it
+    xa, xb = states.get(a), states.get(b)
+    if xa is not None and xb is not None:
+        xa, xb = _without_rigid(model, xa), _without_rigid(model, xb)
+    change = _periodicity_error(scale, xa, xb)
     if not change <= REPLAY_TOLERANCE:
         return None, None
-    out = np.empty((opt.n_out, 3 * n))
-    out[: replay.start] = rec[: replay.start]
-    out[replay.start :] = np.resize(rec[replay.start :], (opt.n_out - replay.start, 3 * n))
-    return out, states
+    periodicity = _periodicity_error(
+        scale, states.get(plan.mc_rec), states.get(plan.mc_rec + period)
+    )
+    return rec, periodicity
 
 
-def _periodicity_error(q, qd, x_start, x_period) -> float:
-    """Largest change of a state over the first recorded stiffness period, each against its
-    own range floored at 1e-6 of the largest of its kind (so that a DOF that hardly moves, x
-    without friction, does not blow the ratio up); NaN when the recording is shorter."""
-    if x_period is None or x_start is None:
-        return math.nan
-    # a range estimate: every 8th sample is enough and costs an eighth
-    sq, sv = np.ptp(q[::8], axis=0), np.ptp(qd[::8], axis=0)
+def _repeat(a: np.ndarray, replay, n_out: int) -> np.ndarray:
+    """The record of ``n_out`` rows from the integrated rows ``a`` of a replay: those rows,
+    then their last ``replay.period`` repeated."""
+    out = np.empty((n_out, *a.shape[1:]), dtype=a.dtype)
+    m = replay.samples
+    out[:m] = a[:m]
+    start, done = replay.start, m
+    while done < n_out:  # double the repeated span: rows start .. done are whole periods
+        k = min(done - start, n_out - done)
+        out[done : done + k] = out[start : start + k]
+        done += k
+    return out
+
+
+def _state_scale(q, qd, step: int = 8) -> np.ndarray | None:
+    """Each state's range over a record (every ``step``-th sample: every 8th is enough and
+    costs an eighth), floored at 1e-6 of the largest of its kind (so that a DOF that hardly
+    moves, x without friction, does not blow a ratio up); None without samples."""
+    if q.shape[0] == 0:
+        return None
+    # along the rows of the transposed copies: NumPy reduces the columns of a tall array slowly
+    q, qd = np.ascontiguousarray(q[::step].T), np.ascontiguousarray(qd[::step].T)
+    sq, sv = np.ptp(q, axis=1), np.ptp(qd, axis=1)
     sq = np.maximum(sq, 1e-6 * sq.max() if sq.max() > 0 else 1.0)
     sv = np.maximum(sv, 1e-6 * sv.max() if sv.max() > 0 else 1.0)
-    scale = np.concatenate([sq, sv])
+    return np.concatenate([sq, sv])
+
+
+def _periodicity_error(scale, x_start, x_period) -> float:
+    """Largest change of a state over the first recorded stiffness period, each against its
+    scale (:func:`_state_scale`); NaN when the recording is shorter."""
+    if x_period is None or x_start is None or scale is None:
+        return math.nan
     return float(np.max(np.abs(x_period - x_start) / scale))
 
 
@@ -914,6 +1009,7 @@ def warmup() -> float:
     sched = make_schedule(model)
     args = kernel_args(model)
     maps = step_maps(model, sched, args)
+    kn.mesh_period_matrix(maps, 0, np.empty((2 * model.n, 2 * model.n)))
     for m in (None, maps):
         for cols in (2, 3):  # anti-aliased [q, q'] and point samples [q, q', q'']
             x = np.zeros(2 * model.n)

@@ -2,13 +2,16 @@
 
 The transient is not simulated needlessly. For the linear model the periodic steady state over
 one mesh period is solved directly (shooting with the monodromy matrix, ``x0 = Phi x0 + x_p``,
-the rigid-body coordinate pinned), on the last mesh period of the stiffness period whose tooth
-pairs are all identical to the median pair (a healthy stretch, :func:`healthy_mesh_period`); the
-model is then integrated to the start of the next stiffness period, where the recording starts
-at pinion angle 0. For a healthy pair this is the exact steady state and nothing is
-pre-integrated. When a fault's response might not have died out over one stiffness period, or
-with backlash (nonlinear), whole stiffness periods are added until the slowest mode of the mean
-system has decayed by ``settle_tolerance`` (:func:`plan_start`).
+the rigid-body coordinate pinned, then one Newton step on the integrated residual, which leaves
+it periodic to rounding), on the last mesh period of the stiffness period whose tooth pairs are
+all identical to the median pair (a healthy stretch, :func:`healthy_mesh_period`); the model is
+then integrated to the start of the next stiffness period, where the recording starts at pinion
+angle 0. For a healthy pair this is the exact steady state and nothing is pre-integrated. Where
+the mesh periods differ (a fault, a transmission error of fractional orders) Newton steps over
+the whole stiffness period take that state to the steady state of the linear model
+(:func:`plan_start`). When a fault's response might not have died out over one stiffness
+period, or with backlash (nonlinear), whole stiffness periods are added until the slowest mode
+of the mean system has decayed by ``settle_tolerance``.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from . import _kernels as kn
+from ._kernels import StepMaps
 from .integrate import Schedule, kernel_args, run_kernel
 from .model import DynamicModel
 
@@ -61,11 +66,16 @@ def healthy_mesh_period(model: DynamicModel, last: int | None = None) -> tuple[i
     return int(np.argmin(involved)), float(dev.max())
 
 
-def steady_state(model: DynamicModel, schedule: Schedule, mc: int) -> np.ndarray:
+def steady_state(
+    model: DynamicModel, schedule: Schedule, mc: int, *, maps: StepMaps | None = None
+) -> np.ndarray:
     """Periodic state [q, q'] at the start of a mesh period of the linear model.
 
     Solves ``(I - Phi) x0 = x_p`` over that one mesh period (as if every mesh period were like
-    it), with the rigid-body coordinate and its rate pinned at zero.
+    it), with the rigid-body coordinate and its rate pinned at zero, then takes one Newton step
+    on the integrated residual: the solve alone is accurate to about 1e-5 of a state's range
+    only (its columns, displacements and velocities, differ by the natural frequencies), the
+    step leaves the state periodic to rounding (1e-13).
 
     Parameters
     ----------
@@ -75,30 +85,114 @@ def steady_state(model: DynamicModel, schedule: Schedule, mc: int) -> np.ndarray
         Its step grid.
     mc : int
         The mesh period.
+    maps : StepMaps, optional
+        :func:`~.integrate.step_maps` of the (linear) model and schedule: Phi is the product
+        of their steps, and they integrate (the same steps as the direct kernel, to rounding).
     """
+    return _steady_state(model, schedule, mc, maps)[0]
+
+
+def _steady_state(model, schedule, mc, maps):
+    """:func:`steady_state` and the monodromy matrix Phi of the mesh period."""
     n = model.n
-    hom = kernel_args(model, forcing=False, linear=True)
     frc = kernel_args(model, forcing=True, linear=True)
-    phi = np.empty((2 * n, 2 * n))
-    for j in range(2 * n):
-        x = np.zeros(2 * n)
-        x[j] = 1e-6  # linear: any size below the runaway guard (|q| < 1)
-        run_kernel(model, schedule, x, mc, 1, args=hom)
-        phi[:, j] = x / 1e-6
-    xp = np.zeros(2 * n)
-    run_kernel(model, schedule, xp, mc, 1, args=frc)
+    if maps is not None:
+        phi = np.empty((2 * n, 2 * n))
+        kn.mesh_period_matrix(maps, int(maps.cls[mc % maps.cls.size]), phi)
+    else:
+        hom = kernel_args(model, forcing=False, linear=True)
+        phi = np.empty((2 * n, 2 * n))
+        for j in range(2 * n):
+            x = np.zeros(2 * n)
+            x[j] = 1e-6  # linear: any size below the runaway guard (|q| < 1)
+            run_kernel(model, schedule, x, mc, 1, args=hom)
+            phi[:, j] = x / 1e-6
+    x0 = np.zeros(2 * n)
+    for _ in range(2):  # Newton from rest: the solve, then its step on the residual
+        x = x0.copy()
+        run_kernel(model, schedule, x, mc, 1, args=frc, maps=maps)
+        x0 = _without_rigid(model, x0 + _periodic_solve(model, phi, x - x0))
+    return x0, phi
+
+
+def _periodic_solve(model: DynamicModel, phi: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``x`` with ``(I - phi) x = b`` and the rigid-body coordinate and its rate zero.
+
+    With a rigid-body mode ``I - phi`` is singular (its pair of multipliers 1): the system is
+    bordered by the mode, ``[[I - phi, U], [R, 0]] [x, mu] = [b, 0]`` (R the rigid coordinate
+    and rate of a state, U the mode, R U = I), square and regular, and solved by elimination on
+    its equilibrated form (columns, then rows, scaled to unit largest entry), which keeps a
+    DOF that the others do not drive (x without friction) exactly at rest."""
+    n = model.n
     a = np.eye(2 * n) - phi
-    b = xp
     if model.rigid_mode is not None:
-        r = model.rigid_mode @ model.mass
-        cons = np.zeros((2, 2 * n))
-        cons[0, :n] = r
-        cons[1, n:] = r
-        scale = np.abs(a).max()
-        a = np.vstack([a, cons * scale / np.abs(r).max()])
+        rho, u = _rigid(model)
+        m = np.zeros((2 * n + 2, 2 * n + 2))
+        m[: 2 * n, : 2 * n] = a
+        m[:n, 2 * n] = u
+        m[n : 2 * n, 2 * n + 1] = u
+        m[2 * n, :n] = rho
+        m[2 * n + 1, n : 2 * n] = rho
+        a = m
         b = np.concatenate([b, [0.0, 0.0]])
-    x0, *_ = np.linalg.lstsq(a, b, rcond=None)
-    return x0
+    col = np.abs(a).max(axis=0)
+    col[col == 0] = 1.0
+    a = a / col
+    row = np.abs(a).max(axis=1)
+    row[row == 0] = 1.0
+    x = np.linalg.solve(a / row[:, None], b / row) / col
+    return _without_rigid(model, x[: 2 * n])
+
+
+def _rigid(model: DynamicModel) -> tuple[np.ndarray, np.ndarray]:
+    """``rho`` (the rigid-body coordinate is ``rho . q``) and the rigid mode ``u`` scaled to
+    ``rho . u = 1``, as the linear kernel takes them."""
+    phi = model.rigid_mode.astype(float)
+    rho = model.mass @ phi
+    return rho, phi / float(phi @ rho)
+
+
+def _without_rigid(model: DynamicModel, x: np.ndarray) -> np.ndarray:
+    """``x`` with its rigid-body coordinate and rate taken out along the rigid mode (to
+    rounding: the integration keeps that rate, and the angles would drift with it)."""
+    if model.rigid_mode is None:
+        return x
+    n = model.n
+    rho, u = _rigid(model)
+    x = x.copy()
+    x[:n] -= float(rho @ x[:n]) * u
+    x[n:] -= float(rho @ x[n:]) * u
+    return x
+
+
+def _periodic_orbit(model, schedule, x, mc, phi, maps, tolerance=1e-12, most=4):
+    """The periodic state at the start of mesh period ``mc`` over the whole stiffness period,
+    from ``x`` (:func:`steady_state` there) by Newton steps on the residual of one stiffness
+    period, with the Jacobian that of the mesh period ``mc`` repeated (``phi`` to the power of
+    the occurrences); (state, True) once a step's correction times the contraction that
+    Jacobian estimates is below ``tolerance`` of the state, else (state, False) after ``most``
+    steps."""
+    nocc = model.mesh.occurrences
+    n = model.n
+    frc = kernel_args(model, forcing=True, linear=True)
+    jac = np.linalg.matrix_power(phi, nocc)
+    lam = np.sort(np.abs(np.linalg.eigvals(phi)))
+    if model.rigid_mode is not None:
+        lam = lam[:-2]  # the rigid-body rotation's pair, 1
+    rate = 2.0 * float(lam[-1]) ** nocc if lam.size else 0.0
+    for _ in range(most):
+        y = x.copy()
+        run_kernel(model, schedule, y, mc, nocc, args=frc, maps=maps)
+        dx = _periodic_solve(model, jac, y - x)
+        x = _without_rigid(model, x + dx)
+        size = np.abs(x)
+        size[:n] = np.maximum(size[:n], 1e-6 * size[:n].max())
+        size[n:] = np.maximum(size[n:], 1e-6 * size[n:].max())
+        if rate * float(np.max(np.abs(dx) / np.maximum(size, 1e-300))) <= tolerance:
+            return x, True
+        if not rate < 0.5:
+            break
+    return x, False
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +212,9 @@ class StartPlan:
         Mesh period of the recording's first sample (pinion angle 0 of a stiffness period).
     settling_time : float
         Time integrated to settle before the recording (the filter's lead-in excluded) [s].
+    exact : bool
+        ``x`` is the periodic steady state to rounding (the periodic start of a linear model
+        whose forcing repeats over the stiffness period): the record repeats from its start.
     """
 
     x: np.ndarray
@@ -125,6 +222,7 @@ class StartPlan:
     mc_start: int
     mc_rec: int
     settling_time: float
+    exact: bool = False
 
 
 def plan_start(
@@ -136,8 +234,15 @@ def plan_start(
     settle_tolerance: float,
     margin: int,
     aperiodic: bool = False,
+    maps: StepMaps | None = None,
 ) -> StartPlan:
     """Plan the start of a simulation: the initial state and the mesh periods to settle.
+
+    The periodic start of a linear model whose forcing repeats over the stiffness period is
+    its periodic steady state to rounding (``exact``): where the mesh periods differ (a fault,
+    a transmission error of fractional orders) the state of the healthy mesh period is taken
+    to the periodic state of the whole stiffness period by Newton steps
+    (:func:`_periodic_orbit`), and the settling a fault adds integrates that steady state.
 
     Parameters
     ----------
@@ -158,6 +263,8 @@ def plan_start(
     aperiodic : bool
         The forcing does not repeat over the stiffness period (a transmission error over the
         gears' hunting period): the periodic state is only a start, and the run settles.
+    maps : StepMaps, optional
+        :func:`~.integrate.step_maps` of the (linear) model and schedule, to integrate with.
     """
     n = model.n
     mesh = model.mesh
@@ -166,6 +273,7 @@ def plan_start(
     t_period = nocc * t_mesh
     nonlinear = mesh.backlash is not None
     healthy_dev = 0.0
+    phi = None
     explicit = not isinstance(start, str)
     if explicit:
         x = np.asarray(start, dtype=float).ravel().copy()
@@ -183,7 +291,7 @@ def plan_start(
     else:
         if start == "periodic":
             mc0, healthy_dev = healthy_mesh_period(model, last=nocc - margin)
-            x = steady_state(model, schedule, mc0)
+            x, phi = _steady_state(model, schedule, mc0, maps)
             needs = nonlinear or healthy_dev > 1e-12 or aperiodic
         else:
             mc0 = 0
@@ -213,10 +321,27 @@ def plan_start(
             settled_from = mc_rec  # the filter's lead-in is not settling
         else:
             mc_rec += nocc * math.ceil((mc0 + margin - mc_rec) / nocc)
+    exact = False
+    if phi is not None and not nonlinear and not aperiodic:
+        if healthy_dev <= 1e-12 and _alike_error(model):
+            exact = True  # every mesh period alike: the mesh period's state is the steady state
+        else:
+            x, exact = _periodic_orbit(model, schedule, x, mc0, phi, maps)
     return StartPlan(
         x=x,
         mc0=mc0,
         mc_start=mc_rec - margin,
         mc_rec=mc_rec,
         settling_time=max(mc_rec - settled_from, 0) * t_mesh,
+        exact=exact,
     )
+
+
+def _alike_error(model: DynamicModel) -> bool:
+    """Whether the transmission error is the same in every mesh period (none, or of whole
+    orders: mesh harmonics)."""
+    ste = model.parameters.transmission_error
+    if ste is None:
+        return True
+    orders = np.asarray(ste.orders, float)
+    return bool(np.allclose(orders, np.round(orders), rtol=0, atol=1e-12))
