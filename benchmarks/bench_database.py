@@ -117,15 +117,19 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="fewer cases (a trial, not a record)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
-    n_small = 8 if args.quick else 24
-    crack = {"type": "crack", "values": ["0.5mm", "1.5mm", "3mm"]}
+    n_small = 20 if args.quick else 200
+    # distinct cases, as in a database: crack depths by Latin hypercube (each its own mesh
+    # stiffness) and a healthy baseline
+    crack = {"type": "crack", "range": ["0.5mm", "3mm"], "angle": "45deg"}
     replay_spec = _spec(
-        [{"type": "healthy"}, crack], sampling={"repeats": max(1, n_small // 4)}, name="replay"
+        [{"type": "healthy"}, crack],
+        sampling={"method": "lhs", "samples": n_small},
+        name="replay",
     )
     stepped_spec = _spec(
         [{"type": "healthy"}, crack],
         grade=[6],
-        sampling={"repeats": max(1, n_small // 8)},
+        sampling={"method": "lhs", "samples": max(4, n_small // 5)},
         name="stepped",
     )
     gdb.run(_spec([{"type": "healthy"}]), tempfile.mkdtemp() + "/warm", workers=1)  # JIT, caches

@@ -376,6 +376,7 @@ def run_database(
         from ..dynamics.simulation import warmup
 
         warmup()  # compiled once here; forked workers inherit the loaded kernels
+        _spec(spec_json), _pair(spec_json)  # and the parsed spec and pair
         gc.collect()
         _run_local(spec_json, todo, out, finished, workers)
     from .store import collect

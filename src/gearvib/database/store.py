@@ -16,6 +16,7 @@ whole or absent, and a rerun repeats no committed case.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -169,11 +170,21 @@ def write_case(
     """
     folder = Path(out)
     if signals is not None:
-        import zarr
-
-        arr = zarr.open_array(str(folder / SIGNALS / "signals"), mode="r+")
-        arr[index] = np.asarray(signals, dtype=np.float32)
+        path = folder.resolve() / SIGNALS / "signals"
+        meta = os.stat(path / "zarr.json")  # a folder made anew at the same path: reopened
+        _signals_array(str(path), meta.st_ino, meta.st_mtime_ns)[index] = np.asarray(
+            signals, dtype=np.float32
+        )
     _atomic_write(folder / CASES / f"{index:06d}.json", json.dumps(record, default=_json).encode())
+
+
+@functools.lru_cache(maxsize=4)
+def _signals_array(path: str, inode: int, mtime: int):
+    """The signals' Zarr array, opened once per process and store (each case writes its own
+    chunk)."""
+    import zarr
+
+    return zarr.open_array(path, mode="r+")
 
 
 def _json(v):
