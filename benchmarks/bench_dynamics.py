@@ -235,6 +235,10 @@ With `oversample=8` (a lower floor of folded lines): {speed_ov8["healthy"] * 1e3
 |---|---|---|---|---|---|---|
 {rows}
 
+At constant speed without backlash these seconds are replayed from one stiffness period
+(`simulation.REPLAY`, exact to 1e-10 of each channel's range); the accuracy column compares the
+replayed record with DOP853 over its first 0.1 s.
+
 Step: omega_max h = {meta["omega_h"]:.2f} (highest mode {meta["highest_frequency"]:.0f} Hz),
 {meta["steps_per_mesh"]} steps per mesh period, h = {meta["step_min"] * 1e6:.2f} to
 {meta["step_max"] * 1e6:.2f} us. Batch (`simulate_batch`, 8 cases of 1 s):

@@ -66,6 +66,7 @@ PUBLIC_MODULES = (
     "gearvib.database",
     "gearvib.report",
     "gearvib.report.demo",
+    "gearvib.report.results",
     "gearvib.database.spec",
     "gearvib.database.runner",
     "gearvib.database.store",

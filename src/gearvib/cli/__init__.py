@@ -29,6 +29,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "calibrate",
     "database",
     "demo",
+    "report",
 )
 
 #: Optional dependencies (top-level module names) -> the extra of gearvib that installs them.
