@@ -67,6 +67,7 @@ PUBLIC_MODULES = (
     "gearvib.report",
     "gearvib.report.demo",
     "gearvib.report.results",
+    "gearvib.report.compare",
     "gearvib.database.spec",
     "gearvib.database.runner",
     "gearvib.database.store",

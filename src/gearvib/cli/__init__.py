@@ -30,6 +30,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "database",
     "demo",
     "report",
+    "compare",
 )
 
 #: Optional dependencies (top-level module names) -> the extra of gearvib that installs them.
