@@ -91,3 +91,17 @@ def test_the_report_renders_in_headless_chromium(demo_report, tmp_path):
     assert img[:40].mean() < 0.5 and img[200:].mean() > 0.6
     rows_with_ink = np.mean(img[200:].std(axis=(1, 2)) > 0.05)
     assert rows_with_ink > 0.3
+
+
+@pytest.mark.slow
+def test_the_full_demo(tmp_path):
+    """The demo as the README runs it (2 s records, six crack depths), end to end."""
+    from gearvib.report.demo import run_demo
+
+    r = run_demo(tmp_path, workers=2)
+    html = (tmp_path / "report.html").read_text(encoding="utf-8")
+    assert len(_images(html)) >= 10
+    assert r["database"]["cases"] == 7
+    rows = r["database"]["table3"]
+    side = [row["sideband [dB]"] for row in rows if row["fault"] == "crack"]
+    assert len(side) == 6 and side[-1] > side[0]
