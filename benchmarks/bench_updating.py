@@ -132,7 +132,7 @@ def lab_fit(repeats: int) -> dict | None:
         times.append(time.perf_counter() - t0)
     frac = next(iter(r.fit["frfs"].values()))
     return {
-        "folder": str(LAB),
+        "folder": LAB.name,  # the data set, not where this machine keeps it
         "hits": int(force.shape[0]),
         "fs": fs,
         "estimate_frf_s": t_est,
