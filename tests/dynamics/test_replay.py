@@ -81,8 +81,12 @@ def test_the_replayed_record_is_the_integrated_one(monkeypatch, pair, which, req
     np.testing.assert_array_equal(integrated.time, replayed.time)
     assert replayed.periodicity_error == pytest.approx(integrated.periodicity_error, rel=1e-6)
     for key, value in integrated.metadata.items():
-        if key not in ("wall_time", "replayed_period_samples", "replayed_from_sample"):
+        if key in ("wall_time", "replayed_period_samples", "replayed_from_sample"):
+            continue
+        if isinstance(value, int | float) and not isinstance(value, bool):
             assert replayed.metadata[key] == pytest.approx(value, rel=1e-9), key
+        else:
+            assert replayed.metadata[key] == value, key
     ds = replayed.to_xarray()
     assert ds.attrs["replayed_period_samples"] == period
     assert isinstance(ds.attrs["replayed_from_sample"], int)
