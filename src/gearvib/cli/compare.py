@@ -53,9 +53,11 @@ def compare(
     ),
     as_json: Annotated[bool, typer.Option("--json", help="Print the comparison as JSON.")] = False,
 ) -> None:
-    """Simulate the pair at the measured speed, rate and duration (or take --simulated), put
-    both through the same TSA, order spectrum, sidebands and indicators, and say where they
-    agree and where they do not."""
+    """A measured record beside the model of its pair, and where they agree.
+
+    The pair is simulated at the measured speed, rate and duration (or --simulated is taken);
+    both go through the same TSA, order spectrum, sidebands and indicators.
+    """
     from ..config import load_config, pair_from_config, parse_fault
     from ..errors import ParameterError
     from ..report.compare import AGREE_DB

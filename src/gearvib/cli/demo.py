@@ -26,9 +26,11 @@ def demo(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the results as JSON.")] = False,
 ) -> None:
-    """Mesh stiffness healthy and faulty, vibration with realistic errors and noise, spectra
-    and indicators, a support calibration and a small fault database of the reference pair,
-    in one self-contained HTML report."""
+    """The whole study on the reference pair, in one self-contained HTML report.
+
+    Mesh stiffness healthy and faulty, vibration with realistic errors and noise, spectra and
+    indicators, a support calibration and a small fault database.
+    """
     import sys
     import time
 

@@ -26,8 +26,11 @@ def report(
     ),
     title: Annotated[str | None, typer.Option("--title", help="The page's title.")] = None,
 ) -> None:
-    """Indicator trends, the Table 3 analogue and statistics of each database; the first
-    revolutions, spectra and indicators of each response; the parameters of every result."""
+    """One HTML report of saved databases and simulated responses.
+
+    Indicator trends, the Table 3 analogue and statistics of each database; the first
+    revolutions, spectra and indicators of each response; the parameters of every result.
+    """
     from ..report.results import report_from
 
     path = report_from(results, output, title=title)
