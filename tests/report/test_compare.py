@@ -83,7 +83,7 @@ def test_the_spectraquest_broken_tooth_record_beside_its_model(cli, tmp_path):
     assert r["orders_only"] is True  # the file has no rate: compared in shaft orders
     assert r["measured"]["mesh_order"] == pytest.approx(32.0, abs=0.05)
     assert r["measured"]["revolutions"] > 150
-    assert len(r["rows"]) == 17 and r["agree"] + r["disagree"] == 17
+    assert len(r["rows"]) == 17 and r["agree"] + r["disagree"] + r["not_comparable"] == 17
     assert (tmp_path / "c.html").is_file()
 
 

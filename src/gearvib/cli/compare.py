@@ -98,12 +98,12 @@ def compare(
         def f(v):
             return "-" if v is None or not math.isfinite(v) else f"{v:.3g}"
 
-        mark = "agrees" if r["agree"] else "differs"
+        mark = {True: "agrees", False: "differs", None: "undefined"}[r["agree"]]
         typer.echo(
             f"{r['quantity']:<38} {f(r['measured']):>10} {f(r['simulated']):>10} "
             f"{f(r['difference']):>8}  {mark}"
         )
     typer.echo(
-        f"{result['agree']} of {len(result['rows'])} agree within {AGREE_DB:g} dB; wrote "
-        f"{result['report']}"
+        f"{result['agree']} of {len(result['rows'])} agree within {AGREE_DB:g} dB, "
+        f"{result['disagree']} differ, {result['not_comparable']} undefined; wrote {result['report']}"
     )

@@ -201,9 +201,9 @@ def compare(
         m, s = float(res_m.indicators[name]), float(res_s.indicators[name])
         rows.append({"quantity": name, "measured": m, "simulated": s,
                      "difference": _db(abs(s), abs(m))})  # fmt: skip
-    for r in rows:
+    for r in rows:  # None: undefined on one side (a residual with nothing left in it)
         d = r["difference"]
-        r["agree"] = bool(math.isfinite(d) and abs(d) <= AGREE_DB)
+        r["agree"] = bool(abs(d) <= AGREE_DB) if math.isfinite(d) else None
     result = {
         "measured": {
             "file": str(measured),
@@ -221,8 +221,9 @@ def compare(
             "revolutions": res_s.tsa.n_revolutions,
         },  # fmt: skip
         "rows": rows,
-        "agree": sum(r["agree"] for r in rows),
-        "disagree": sum(not r["agree"] for r in rows),
+        "agree": sum(r["agree"] is True for r in rows),
+        "disagree": sum(r["agree"] is False for r in rows),
+        "not_comparable": sum(r["agree"] is None for r in rows),
         "orders_only": orders_only,
         "notes": notes,
     }
@@ -288,7 +289,8 @@ def _report(result, res_m, res_s, pair, out: Path) -> Path:
     s.figure(fig, "The averaged revolutions (each in its own units).")
     t = rep.section("Where they agree")
     t.text.append(
-        f"{result['agree']} of {len(result['rows'])} quantities agree within {AGREE_DB:g} dB "
+        f"{result['agree']} of {len(result['rows'])} quantities agree within {AGREE_DB:g} dB, "
+        f"{result['disagree']} differ, {result['not_comparable']} are undefined on one side "
         "(harmonic ratios and sidebands: the difference of their levels; indicators: the ratio "
         "in dB)."
     )
