@@ -95,6 +95,30 @@ def test_an_unwritable_output_folder_is_one_line(tmp_path, cli, monkeypatch):
     assert "--out" in _one_line(err) and "Permission denied" in err
 
 
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("database", "run", "reference-table3", "--out", "{where}"),
+        ("demo", "--out", "{where}"),
+        ("report", "{results}", "-o", "{where}/r.html"),
+    ],
+    ids=["database run", "demo", "report"],
+)
+@pytest.mark.parametrize("where", ["a_file", "a_file/sub"])
+def test_the_new_commands_name_an_output_that_cannot_be_made(tmp_path, cli, args, where):
+    (tmp_path / "a_file").write_text("not a folder")
+    results = tmp_path / "response.nc"
+    results.write_bytes(b"")
+    if args[0] == "report" and where == "a_file":
+        where = "a_file/sub"  # a_file/r.html: its folder is a file
+    argv = [a.format(where=tmp_path / where, results=results) for a in args]
+    code, _, err = cli(*argv)
+    assert code == 2
+    line = _one_line(err)
+    assert ("--out" in line or "--output" in line) and "expected a folder" in line, line
+    assert _leftovers(tmp_path) == []
+
+
 # -- files are whole or absent --------------------------------------------------------------------
 
 
@@ -320,14 +344,18 @@ print(_kernels.CACHE_FALLBACK is not None, len(notes), r.dte.size)
     assert out.stdout.split() == ["True", "1", "2048"]
 
 
-@pytest.mark.parametrize("command", ["", "stiffness", "simulate", "analyze"])
+@pytest.mark.parametrize(
+    "command",
+    ["", "stiffness", "simulate", "analyze", "demo", "report", "compare", "database",
+     "database run", "database summary"],
+)  # fmt: skip
 def test_help_fits_80_columns_uncut_and_without_markup(command):
     import os
     import subprocess
     import sys
 
     env = {**os.environ, "COLUMNS": "80", "TERM": "xterm"}
-    args = [sys.executable, "-m", "gearvib", *([command] if command else []), "--help"]
+    args = [sys.executable, "-m", "gearvib", *command.split(), "--help"]
     out = subprocess.run(args, capture_output=True, text=True, env=env, check=True).stdout
     assert "Usage" in out
     for line in out.splitlines():

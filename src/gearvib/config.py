@@ -193,12 +193,15 @@ class ConfigFile(_Strict):
     simulation: SimulationConfig = SimulationConfig()
 
 
-def _one_line(exc: ValidationError, source: str) -> ParameterError:
+def _one_line(exc: ValidationError, source: str, model: Any = None) -> ParameterError:
+    """A pydantic error of ``model`` (default :class:`ConfigFile`) as one line naming the key."""
     err = exc.errors()[0]
     loc = ".".join(str(p) for p in err["loc"])
     if err["type"] == "extra_forbidden":
         return ParameterError(
-            f"{source}: key {loc}", err.get("input"), "a known key: " + _known_keys(err["loc"])
+            f"{source}: key {loc}",
+            err.get("input"),
+            "a known key: " + _known_keys(err["loc"], model),
         )
     msg = err["msg"].removeprefix("Value error, ")
     if msg.startswith("Input should be "):
@@ -206,9 +209,10 @@ def _one_line(exc: ValidationError, source: str) -> ParameterError:
     return ParameterError(f"{source}: {loc}", err.get("input"), msg)
 
 
-def _known_keys(loc) -> str:
-    """The keys allowed where ``loc`` (a pydantic error location) points."""
-    model: Any = ConfigFile
+def _known_keys(loc, model: Any = None) -> str:
+    """The keys of ``model`` (default :class:`ConfigFile`) allowed where ``loc`` (a pydantic
+    error location) points."""
+    model = ConfigFile if model is None else model
     for part in loc[:-1]:
         field = model.model_fields.get(str(part)) if hasattr(model, "model_fields") else None
         if field is None:

@@ -55,7 +55,9 @@ def test_the_reports_numbers_are_the_computations(demo_report):
     """The crack rows of the stiffness table fall with depth; the database's Table 3 analogue
     shows the severe crack's sidebands above the mild one's."""
     html = demo_report.read_text(encoding="utf-8")
-    rows = re.findall(r"<tr><td>crack (\d\.?\d*) mm</td><td>[^<]+</td><td>([^<]+)</td>", html)
+    rows = re.findall(
+        r"<tr><td>crack (\d\.?\d*) mm at 45 deg</td><td>[^<]+</td><td>([^<]+)</td>", html
+    )
     means = [float(m) for _, m in rows[:3]]
     assert len(means) == 3 and means[0] > means[1] > means[2]
 

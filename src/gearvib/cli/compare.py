@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from ._output import json_text
+from ._output import json_text, prepare_folder
 
 
 def register(app: typer.Typer) -> None:
@@ -75,6 +75,7 @@ def compare(
         if not 1 <= g <= 11:
             raise ParameterError("--grade", grade, "an ISO 1328-1 grade 1..11 or ideal")
     rate = None if fs is None else parse_quantity(fs, "frequency", "--fs")
+    prepare_folder(output.parent, "--output")
     ch: str | int | None = channel
     if channel is not None and channel.isdigit():
         ch = int(channel)

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from ._output import json_text, write
+from ._output import json_text, prepare_folder, write
 
 db_app = typer.Typer(
     name="database",
@@ -68,6 +68,7 @@ def run(
     if workers is not None:
         check_integer("--workers", workers, 1, 4096)
     sp = load_spec(spec)
+    prepare_folder(out)  # a folder that can be written to, before any case runs
     n = len(sp)
     already = sum(1 for s in committed(out).values() if s == "ok" or not retry_failed)
     from rich.console import Console

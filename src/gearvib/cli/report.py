@@ -7,6 +7,8 @@ from typing import Annotated
 
 import typer
 
+from ._output import prepare_folder
+
 
 def register(app: typer.Typer) -> None:
     app.command("report")(report)
@@ -33,5 +35,6 @@ def report(
     """
     from ..report.results import report_from
 
+    prepare_folder(output.parent, "--output")
     path = report_from(results, output, title=title)
     typer.echo(f"wrote {path}; open it in a browser")

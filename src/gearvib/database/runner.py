@@ -102,7 +102,7 @@ def case_indicators(spec: DatabaseSpec, signal, pair, shaft_hz: float) -> dict:
         ``"<channel>.<indicator>"`` (pinion shaft) and ``"<channel>.gear.<indicator>"`` ->
         value.
     """
-    from ..signal import analyze_signal, dominant_sideband_level
+    from ..signal import analyze_signal, dominant_sideband_level, kurtosis, rms
 
     out = {}
     fs = signal.fs
@@ -112,10 +112,8 @@ def case_indicators(spec: DatabaseSpec, signal, pair, shaft_hz: float) -> dict:
         if name == "tacho":
             continue
         x = signal.data[:, signal.index(name)]
-        xc = x - x.mean()
-        out[f"{name}.raw_rms"] = float(np.sqrt(np.mean(x**2)))
-        var = float(np.mean(xc**2))
-        out[f"{name}.raw_kurtosis"] = float(np.mean(xc**4) / var**2) if var > 0 else math.nan
+        out[f"{name}.raw_rms"] = rms(x)
+        out[f"{name}.raw_kurtosis"] = kurtosis(x)
         for shaft in a.shafts:
             z = pair.pinion.teeth if shaft == "pinion" else pair.gear.teeth
             f = f_p if shaft == "pinion" else f_p * pair.pinion.teeth / pair.gear.teeth

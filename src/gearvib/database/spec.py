@@ -67,6 +67,7 @@ from typing import Any
 import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
+from ..config import _one_line
 from ..errors import ParameterError
 from ..units import parse_quantity
 
@@ -678,22 +679,6 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
-def _one_line(exc: ValidationError, source: str) -> ParameterError:
-    err = exc.errors()[0]
-    loc = ".".join(str(p) for p in err["loc"])
-    if err["type"] == "extra_forbidden":
-        model: Any = SpecFile
-        for part in err["loc"][:-1]:
-            f = getattr(model, "model_fields", {}).get(str(part))
-            model = getattr(f, "annotation", None) if f else None
-        known = sorted(getattr(model, "model_fields", {})) if model is not None else []
-        return ParameterError(
-            f"{source}: key {loc}", err.get("input"), "a known key: " + ", ".join(known)
-        )
-    msg = err["msg"].removeprefix("Value error, ").removeprefix("Input should be ")
-    return ParameterError(f"{source}: {loc}", err.get("input"), msg)
-
-
 def parse_spec(data: dict[str, Any], source: str = "spec") -> DatabaseSpec:
     """A spec from its tables (the parsed TOML), checked: every case is listed and every
     severity built on the pair, so that a wrong spec fails before any case runs.
@@ -718,7 +703,7 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> DatabaseSpec:
     try:
         parsed = SpecFile.model_validate(data)
     except ValidationError as exc:
-        raise _one_line(exc, source) from None
+        raise _one_line(exc, source, SpecFile) from None
     spec = DatabaseSpec(parsed, source=source)
     try:
         spec.cases()

@@ -75,7 +75,7 @@ def _stiffness(rep: Report, pair, points: int) -> dict:
     out = {"healthy_mean": float(healthy.stiffness.mean())}
     for group, faults in reference_fault_cases().items():
         cases = [mesh_stiffness(pair, points_per_mesh=points, faults=[f]) for f in faults]
-        labels = ["healthy", *(_fault_name(f) for f in faults)]
+        labels = ["healthy", *(f.label() for f in faults)]
         fig = plot_mesh_stiffness(healthy, others=cases, labels=labels, mesh_periods=3).figure
         fig.set_size_inches(7.5, 3.4)
         s.figure(fig, f"Mesh stiffness over three mesh periods around tooth 0's contact: {group}.")
@@ -83,7 +83,7 @@ def _stiffness(rep: Report, pair, points: int) -> dict:
             k = ms.stiffness[interval]
             rows.append(
                 {
-                    "case": _fault_name(f),
+                    "case": f.label(),
                     "min [N/um]": k.min() / 1e6,
                     "mean [N/um]": k.mean() / 1e6,
                     "change of mean [%]": 100 * (k.mean() / healthy.stiffness[interval].mean() - 1),
@@ -92,17 +92,6 @@ def _stiffness(rep: Report, pair, points: int) -> dict:
     s.table(rows, "Over the contact interval of pinion tooth 0")
     out["table"] = rows
     return out
-
-
-def _fault_name(f) -> str:
-    kind = type(f).__name__
-    if kind == "RootCrack":
-        return f"crack {f.depth * 1e3:g} mm"
-    if kind == "Pit":
-        return f"pit {f.length * 1e3:g} x {f.width * 1e3:g} mm"
-    if kind == "Pitting":
-        return f"pitting {100 * f.area_fraction:g} %"
-    return kind
 
 
 def _vibration(rep: Report, pair, duration: float) -> dict:
