@@ -9,8 +9,9 @@ acceleration, 20 dB SNR):
   revolution, shorter than the record): ``gearvib.database.run`` on all cores (simulation,
   measurement, the raw RMS / kurtosis / sideband and the commit of each case; no TSA), in
   simulated seconds per wall-clock second. Baseline in the same run: ``simulate_batch`` (threads,
-  simulation only) of the same cases with the replay off (``simulation.REPLAY = False``), what a
-  sweep cost before. Target >= 100.
+  simulation only) of the same cases with the replay off (``simulation.REPLAY = False``) and the
+  mesh periods one after the other (``integrate.BLOCKED = False``), what a sweep cost before.
+  Target >= 100.
 * time-stepped: the same with ISO 1328 grade-6 errors on both gears (their hunting period,
   2.8 s, is longer than the record), same baseline. Target >= 40.
 * scaling: the replayable cases on 1 and on 2 workers (target >= 1.8x), beside the speed-up of a
@@ -40,7 +41,7 @@ from _record import machine_parallelism, record  # noqa: E402
 
 import gearvib as gv  # noqa: E402
 import gearvib.database as gdb  # noqa: E402
-from gearvib.dynamics import simulation  # noqa: E402
+from gearvib.dynamics import integrate, simulation  # noqa: E402
 
 WORKERS = 2
 
@@ -91,12 +92,14 @@ def _batch_rate(spec, workers: int) -> float:
             kw["transmission_error"] = StaticTransmissionError.from_gear_errors(pair, *errs)
         cases.append(kw)
     simulation.REPLAY = False
+    integrate.BLOCKED = False
     try:
         t0 = time.perf_counter()
         gv.simulate_batch(cases, pair=pair, duration=1.0, workers=workers)
         wall = time.perf_counter() - t0
     finally:
         simulation.REPLAY = True
+        integrate.BLOCKED = True
     return len(cases) / wall
 
 

@@ -151,6 +151,7 @@ def _simulate_case(spec: DatabaseSpec, spec_json: str, case):
             duration=spec.duration,
             fs=spec.fs,
             oversample=spec.data.record.oversample,
+            outputs="acceleration",  # what the accelerometers measure; nothing else is kept
             **kw,
         )
     sensors = [parse_sensor(s) for s in spec.data.measurement.sensors]

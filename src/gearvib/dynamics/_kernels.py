@@ -1638,27 +1638,81 @@ def triangle_averages(buf, lo, count, n, dth, tri):
 
 
 @nb.njit(cache=True, nogil=True)
+def triangle_accelerations(buf, lo, count, n, dth, v, tri):
+    """:func:`triangle_averages` of q'' alone, from the points of q (the first n columns of
+    ``buf``), into the first n rows of ``tri``, and in its row n the average of ``q . v`` (the
+    mesh deflection along the line of action, ``v`` its vector), as q's average is taken."""
+    inv2 = 1.0 / (dth * dth)
+    c2 = dth * dth / 12.0
+    for i in range(count):
+        a = lo + i
+        y = 0.0
+        for c in range(n):
+            q1 = buf[a + 1, c]
+            acc = (buf[a + 2, c] - 2.0 * q1 + buf[a, c]) * inv2
+            tri[c, i] = acc
+            y += (q1 + c2 * acc) * v[c]
+        tri[n, i] = y
+
+
+#: Outputs a filter loop takes through all its taps at a time (the inputs they read stay in
+#: the cache).
+FILTER_CHUNK = 512
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _pair_taps(x, acc, mm, lo, hi, w):
+    """``acc[i] += sum_t w[t] (x[lo - t + i] + x[hi + t + i])`` for i < mm: a symmetric filter's
+    pairs of taps, four at a time over the chunk (fewer loads and stores a tap)."""
+    nt = w.size
+    t = 0
+    while t + 3 < nt:
+        w0 = w[t]
+        w1 = w[t + 1]
+        w2 = w[t + 2]
+        w3 = w[t + 3]
+        a0 = x[lo - t :]
+        b0 = x[hi + t :]
+        a1 = x[lo - t - 1 :]
+        b1 = x[hi + t + 1 :]
+        a2 = x[lo - t - 2 :]
+        b2 = x[hi + t + 2 :]
+        a3 = x[lo - t - 3 :]
+        b3 = x[hi + t + 3 :]
+        for i in range(mm):
+            acc[i] += (w0 * (a0[i] + b0[i]) + w1 * (a1[i] + b1[i])) + (
+                w2 * (a2[i] + b2[i]) + w3 * (a3[i] + b3[i])
+            )
+        t += 4
+    while t < nt:
+        wt = w[t]
+        xa = x[lo - t :]
+        xb = x[hi + t :]
+        for i in range(mm):
+            acc[i] += wt * (xa[i] + xb[i])
+        t += 1
+
+
+@nb.njit(cache=True, nogil=True)
 def symmetric_fir(x, h, y, r0, m):
     """``y[r0 + i, k] = sum_j h[j] x[k, i + j]`` for i < m, h symmetric of odd length: along
-    each signal (row) of ``x``, into the columns of ``y``; one tap at a time over all the
-    outputs, on contiguous slices (which vectorises)."""
+    each signal (row) of ``x``, into the columns of ``y``; a chunk of outputs at a time, the
+    taps over the chunk on contiguous slices (which vectorises)."""
     c = (h.size - 1) // 2
     nc = x.shape[0]
-    acc = np.empty(m)
+    acc = np.empty(FILTER_CHUNK)
+    wing = np.ascontiguousarray(h[c + 1 :])
     for k in range(nc):
         xk = x[k]
-        w = h[c]
-        xm = xk[c : c + m]
-        for i in range(m):
-            acc[i] = w * xm[i]
-        for d in range(1, c + 1):
-            w = h[c + d]
-            xa = xk[c - d : c - d + m]
-            xb = xk[c + d : c + d + m]
-            for i in range(m):
-                acc[i] += w * (xa[i] + xb[i])
-        for i in range(m):
-            y[r0 + i, k] = acc[i]
+        for i0 in range(0, m, FILTER_CHUNK):
+            mm = min(FILTER_CHUNK, m - i0)
+            w = h[c]
+            xm = xk[i0 + c : i0 + c + mm]
+            for i in range(mm):
+                acc[i] = w * xm[i]
+            _pair_taps(xk, acc, mm, i0 + c - 1, i0 + c + 1, wing)
+            for i in range(mm):
+                y[r0 + i0 + i, k] = acc[i]
 
 
 @nb.njit(cache=True, nogil=True)
@@ -1666,13 +1720,15 @@ def halfband(x, h, y, m):
     """``y[k, i] = sum_j h[j] x[k, 2 i + j]`` for i < m: a half-band FIR (length 4k + 3,
     symmetric, zero at even offsets from the centre) with decimation by 2, along each signal
     (row) of ``x``. Its centre tap meets the odd samples and the others the even ones, so each
-    signal is split into its even and odd samples and the taps run one at a time over all the
-    outputs, on contiguous slices (which vectorises)."""
+    signal is split into its even and odd samples and the taps run over a chunk of outputs at a
+    time, on contiguous slices (which vectorises)."""
     c = (h.size - 1) // 2  # odd
     nc = x.shape[0]
     nx = x.shape[1]
     xe = np.empty((nx + 1) // 2)
     xo = np.empty(nx // 2 + 1)
+    co = (c - 1) // 2
+    wing = np.ascontiguousarray(h[c + 1 :: 2])  # the offsets 1, 3, 5 ... meet the even samples
     for k in range(nc):
         xk = x[k]
         for j in range(nx // 2):
@@ -1681,17 +1737,14 @@ def halfband(x, h, y, m):
         if nx % 2:
             xe[nx // 2] = xk[nx - 1]
         yk = y[k]
-        w = h[c]
-        co = (c - 1) // 2
-        xm = xo[co : co + m]
-        for i in range(m):
-            yk[i] = w * xm[i]
-        for d in range(1, c + 1, 2):
-            w = h[c + d]
-            xa = xe[(c - d) // 2 : (c - d) // 2 + m]
-            xb = xe[(c + d) // 2 : (c + d) // 2 + m]
-            for i in range(m):
-                yk[i] += w * (xa[i] + xb[i])
+        for i0 in range(0, m, FILTER_CHUNK):
+            mm = min(FILTER_CHUNK, m - i0)
+            w = h[c]
+            xm = xo[i0 + co : i0 + co + mm]
+            ys = yk[i0 : i0 + mm]
+            for i in range(mm):
+                ys[i] = w * xm[i]
+            _pair_taps(xe, ys, mm, i0 + (c - 1) // 2, i0 + (c + 1) // 2, wing)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -1723,3 +1776,333 @@ def mesh_period_matrix(maps, g, phi):
     for j in range(n2):
         for k in range(n2):
             phi[j, k] = cur[j, k]
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"})
+def _advance_columns(maps, g, i, xs, xn, e, s, varying):
+    """One RK4 step of class ``g``'s step ``i`` for every column of ``xs`` (2n x K) into ``xn``:
+    ``P x + s r + rin (e0, e0', eb, eb')``, the loops along the columns (which vectorises).
+    Without :func:`kernel_linear`'s rigid-mode correction: within a mesh period the rounding of
+    the maps moves the rigid-body coordinate by a few ulp; :func:`kernel_linear_blocked` corrects
+    it at each mesh period's end."""
+    pt = maps.pt
+    r = maps.r
+    rin = maps.rin
+    n2 = xs.shape[0]
+    nk = xs.shape[1]
+    for j in range(n2):
+        rj = r[g, i, j]
+        for k in range(nk):
+            xn[j, k] = rj * s[k]
+    if varying:
+        for j in range(n2):
+            w0 = rin[g, i, 0, j]
+            w1 = rin[g, i, 1, j]
+            w2 = rin[g, i, 2, j]
+            w3 = rin[g, i, 3, j]
+            for k in range(nk):
+                xn[j, k] += w0 * e[0, k] + w1 * e[1, k] + w2 * e[2, k] + w3 * e[3, k]
+    for c in range(n2):
+        for j in range(n2):
+            w = pt[g, i, c, j]
+            for k in range(nk):
+                xn[j, k] += w * xs[c, k]
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"})
+def _column_accelerations(cst, ain, amat, g, i, slot, e, xs, out, varying):
+    """The accelerations at a step's start (``cst, amat`` the maps' c0, at0; ``slot`` 0) or end
+    (ce, ate; ``slot`` 2) for every column of the states ``xs`` there, into ``out`` (n x K): the
+    constant, what the transmission error (rows ``slot``, ``slot + 1`` of ``e``) adds and the
+    map of the state."""
+    n = out.shape[0]
+    nk = out.shape[1]
+    for j in range(n):
+        cj = cst[g, i, j]
+        for k in range(nk):
+            out[j, k] = cj
+    if varying:
+        for j in range(n):
+            w0 = ain[g, i, slot, j]
+            w1 = ain[g, i, slot + 1, j]
+            for k in range(nk):
+                out[j, k] += w0 * e[slot, k] + w1 * e[slot + 1, k]
+    for c in range(xs.shape[0]):
+        for j in range(n):
+            w = amat[g, i, c, j]
+            for k in range(nk):
+                out[j, k] += w * xs[c, k]
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"})
+def period_maps(maps, phi0, dphi, omega):
+    """Each class's whole mesh period as one affine map (:func:`kernel_linear_blocked`):
+    ``z[g]`` (2n x (2n + 1 + 4 r)) takes [x0; 1; c] to the state at the period's end, with
+    ``c`` the period's transmission-error coefficients [br; bi; dr; di] (:func:`ste_coefficients`;
+    none when the error is folded into the maps). Built by taking the steps of
+    :func:`kernel_linear_blocked` on the columns of the identity, of the constant and of each
+    coefficient (whose e and e' are the basis's functions)."""
+    pt = maps.pt
+    ng = pt.shape[0]
+    ns = pt.shape[1]
+    n2 = pt.shape[2]
+    varying = maps.ste_amplitude.size > 0
+    vr = maps.ste_vr
+    vi = maps.ste_vi
+    nr = vr.shape[0] if varying else 0
+    nk = n2 + 1 + 4 * nr
+    om = maps.omega
+    z = np.zeros((ng, n2, nk))
+    slab = np.zeros((2, n2, nk))
+    e = np.zeros((4, nk))
+    s = np.zeros(nk)
+    s[n2] = 1.0
+    c1 = n2 + 1  # the coefficients' first column
+    for g in range(ng):
+        xs = slab[0]
+        xn = slab[1]
+        for j in range(n2):
+            for k in range(nk):
+                xs[j, k] = 1.0 if j == k else 0.0
+        for i in range(ns):
+            if varying:  # e = br vr - bi vi and e' = (dr vr - di vi) omega, column by column
+                for p in range(2):
+                    for q in range(nr):
+                        e[2 * p, c1 + q] = vr[q, i + p]
+                        e[2 * p, c1 + nr + q] = -vi[q, i + p]
+                        e[2 * p + 1, c1 + 2 * nr + q] = vr[q, i + p] * om
+                        e[2 * p + 1, c1 + 3 * nr + q] = -vi[q, i + p] * om
+            _advance_columns(maps, g, i, xs, xn, e, s, varying)
+            xs, xn = xn, xs
+        for j in range(n2):
+            for k in range(nk):
+                z[g, j, k] = xs[j, k]
+    return z
+
+
+#: Mesh periods :func:`kernel_linear_blocked` takes side by side at most.
+COLUMN_CHUNK = 64  # a multiple of 8
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"})
+def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh, t_out0, dt_out, out, out_idx, out_stop, qmax):  # fmt: skip
+    """:func:`kernel_linear` (without a period store) by mesh periods side by side.
+
+    The state at the start of each of the ``n_mesh`` mesh periods comes first, from the mesh
+    period's affine map ``z`` (:func:`period_maps`): a (2n x (2n + 1 + 4 r)) product a mesh
+    period. The steps inside the mesh periods then run for all the mesh periods of a class at
+    once, step by step, the loops along the mesh periods (which vectorises), and write the
+    outputs that fall in each step, as :func:`kernel_linear` does ([q, q'] or [q, q', q'']
+    a row; or [q] alone, when ``out`` has n columns, which needs no accelerations). The result is
+    :func:`kernel_linear`'s to rounding (the period's start states are one product away rather
+    than ``steps`` products). Returns (status, out_idx, time) as :func:`kernel_linear` does;
+    the runaway check is on the mesh periods' end states.
+
+    The steps within a mesh period leave out :func:`kernel_linear`'s rigid-mode correction
+    (their rounding moves the rigid-body coordinate by a few ulp over a mesh period); it is
+    made once a mesh period instead, on the period's start states: the rigid-body coordinate
+    moves by exactly ``T rho . q'`` over the period T. The transmission error's e and e' at
+    every point of the mesh periods come first, as one matrix product of the periods'
+    coefficients and the basis (:class:`SteBasis`)."""
+    cls = maps.cls
+    samp = maps.ste_amplitude
+    om = maps.omega
+    varying = samp.size > 0
+    bvr = maps.ste_vr
+    bvi = maps.ste_vi
+    nr = bvr.shape[0] if varying else 0
+    n2 = x.size
+    n = n2 // 2
+    nocc = cls.size
+    ns = phi0.size
+    ng = z.shape[0]
+    with_acc = out.shape[1] >= 3 * n
+    q_only = out.shape[1] < 2 * n  # [q] a row: no velocities, so no accelerations either
+    rho = maps.rho
+    urho = maps.urho
+    t_period = mesh / omega
+    # the mesh periods' start states and coefficients
+    x0 = np.empty((n_mesh + 1, n2))
+    coef = np.zeros((n_mesh, 4 * nr))
+    if varying:  # ste_coefficients of all the mesh periods at once
+        w = maps.ste_order * maps.teeth
+        phase = np.empty((n_mesh, samp.size), np.complex128)
+        for im in range(n_mesh):
+            phi = (mc0 + im) * mesh
+            for jt in range(samp.size):
+                arg = w[jt] * phi + maps.ste_phase[jt]
+                phase[im, jt] = complex(samp[jt] * math.cos(arg), samp[jt] * math.sin(arg))
+        cb = np.dot(phase, maps.ste_b)
+        cd = np.dot(phase * (1j * w), maps.ste_b)
+        for im in range(n_mesh):
+            for q in range(nr):
+                coef[im, q] = cb[im, q].real
+                coef[im, nr + q] = cb[im, q].imag
+                coef[im, 2 * nr + q] = cd[im, q].real
+                coef[im, 3 * nr + q] = cd[im, q].imag
+    for j in range(n2):
+        x0[0, j] = x[j]
+    for im in range(n_mesh):
+        mc = mc0 + im
+        g = cls[mc % nocc]
+        bad = 0.0
+        for j in range(n2):
+            v = z[g, j, n2]
+            for c in range(n2):
+                v += z[g, j, c] * x0[im, c]
+            for q in range(4 * nr):
+                v += z[g, j, n2 + 1 + q] * coef[im, q]
+            x0[im + 1, j] = v
+        dq = 0.0
+        dv = 0.0
+        for j in range(n):
+            dq += rho[j] * (x0[im + 1, j] - x0[im, j] - t_period * x0[im, n + j])
+            dv += rho[j] * (x0[im + 1, n + j] - x0[im, n + j])
+        for j in range(n):
+            x0[im + 1, j] -= dq * urho[j]
+            x0[im + 1, n + j] -= dv * urho[j]
+            bad += abs(x0[im + 1, j])
+        if not (bad < qmax):
+            return 1, out_idx, (mc + 1) * mesh / omega
+    # the basis over the points, a point a row (for e and e' of a chunk's mesh periods)
+    vrt = np.ascontiguousarray(bvr.T)
+    vit = np.ascontiguousarray(bvi.T)
+    # the first output of each mesh period: after the last of the one before (the outputs up
+    # to its last step's end, as kernel_linear assigns them)
+    ends = np.empty(n_mesh + 1, np.int64)
+    lim_last = (phi0[ns - 1] + dphi[ns - 1]) / omega
+    lim_tol = 1e-9 * dphi[ns - 1] / omega
+    for im in range(n_mesh + 1):
+        lim = (mc0 + im - 1) * mesh / omega + lim_last + lim_tol
+        j = int(math.floor((lim - t_out0) / dt_out)) + 1
+        while j > 0 and t_out0 + (j - 1) * dt_out > lim:
+            j -= 1
+        while t_out0 + j * dt_out <= lim:
+            j += 1
+        ends[im] = max(j, out_idx)
+    first = ends[:n_mesh].copy()
+    first[0] = out_idx
+    last = min(ends[n_mesh], out_stop)
+    # the steps, a class's mesh periods side by side
+    for g in range(ng):
+        count = 0
+        for im in range(n_mesh):
+            if cls[(mc0 + im) % nocc] == g:
+                count += 1
+        if count == 0:
+            continue
+        every = np.empty(count, np.int64)
+        k = 0
+        for im in range(n_mesh):
+            if cls[(mc0 + im) % nocc] == g:
+                every[k] = im
+                k += 1
+        # a chunk of them at a time: their states and coefficients stay in the cache
+        for start in range(0, count, COLUMN_CHUNK):
+            real = min(COLUMN_CHUNK, count - start)
+            col = every[start : start + real]
+            # padded to a multiple of 8 columns (which the loops vectorise best); the padding
+            # starts at rest and writes nothing
+            nk = (real + 7) // 8 * 8
+            slab = np.zeros((2, n2, nk))  # the steps' start and end states, swapped each step
+            xs = slab[0]
+            xn = slab[1]
+            a0 = np.zeros((n, nk))
+            ae = np.zeros((n, nk))
+            e = np.zeros((4, nk))
+            s = np.ones(nk)
+            jn = np.full(nk, out_stop, np.int64)
+            tstart = np.zeros(nk)  # each mesh period's start [s]
+            cc = np.zeros((4 * nr, nk))  # the mesh periods' coefficients, a period a column
+            for k in range(real):
+                im = col[k]
+                jn[k] = first[im]
+                tstart[k] = (mc0 + im) * mesh / omega
+                for j in range(n2):
+                    xs[j, k] = x0[im, j]
+                for q in range(4 * nr):
+                    cc[q, k] = coef[im, q]
+            if varying:  # e and e' [m/s] at every point: (steps + 1, nk) each
+                ste_e = np.dot(vrt, cc[:nr]) - np.dot(vit, cc[nr : 2 * nr])
+                ste_d = (np.dot(vrt, cc[2 * nr : 3 * nr]) - np.dot(vit, cc[3 * nr :])) * om
+                for k in range(nk):
+                    e[2, k] = ste_e[0, k]
+                    e[3, k] = ste_d[0, k]
+            for i in range(ns):
+                pa = phi0[i]
+                dp = dphi[i]
+                h = dp / omega
+                if varying:
+                    for k in range(nk):
+                        e[0, k] = e[2, k]
+                        e[1, k] = e[3, k]
+                        e[2, k] = ste_e[i + 1, k]
+                        e[3, k] = ste_d[i + 1, k]
+                _advance_columns(maps, g, i, xs, xn, e, s, varying)
+                if q_only:
+                    pass
+                elif i == 0 or brk[i - 1]:
+                    _column_accelerations(maps.c0, maps.ain, maps.at0, g, i, 0, e, xs, a0, varying)
+                else:
+                    for j in range(n):
+                        for k in range(nk):
+                            a0[j, k] = ae[j, k]
+                if not q_only:
+                    _column_accelerations(maps.ce, maps.ain, maps.ate, g, i, 2, e, xn, ae, varying)
+                # the step's ends in each mesh period's time: its start's time plus the local ones
+                ta_loc = pa / omega
+                lim_loc = (pa + dp) / omega + 1e-9 * h
+                inv_h = 1.0 / h
+                for k in range(nk):
+                    jo = jn[k]
+                    if jo >= out_stop:
+                        continue
+                    lim = tstart[k] + lim_loc
+                    to = t_out0 + jo * dt_out
+                    if to > lim:
+                        continue
+                    ta = tstart[k] + ta_loc
+                    while jo < out_stop:
+                        to = t_out0 + jo * dt_out
+                        if to > lim:
+                            break
+                        if q_only:  # the values' weights alone (hermite's first four)
+                            u = (to - ta) * inv_h
+                            if u < 0.0:
+                                u = 0.0
+                            u2 = u * u
+                            u3 = u2 * u
+                            g00 = 2 * u3 - 3 * u2 + 1
+                            g10 = (u3 - 2 * u2 + u) * h
+                            g01 = -2 * u3 + 3 * u2
+                            g11 = (u3 - u2) * h
+                            for j in range(n):
+                                out[jo, j] = (
+                                    g00 * xs[j, k] + g10 * xs[n + j, k]
+                                    + g01 * xn[j, k] + g11 * xn[n + j, k]
+                                )  # fmt: skip
+                            jo += 1
+                            continue
+                        h00, h10, h01, h11, d00, d10, d01, d11 = hermite(to, ta, h)
+                        for j in range(n):
+                            out[jo, j] = (
+                                h00 * xs[j, k] + h10 * h * xs[n + j, k]
+                                + h01 * xn[j, k] + h11 * h * xn[n + j, k]
+                            )  # fmt: skip
+                        for j in range(n):
+                            out[jo, n + j] = (
+                                h00 * xs[n + j, k] + h10 * h * a0[j, k]
+                                + h01 * xn[n + j, k] + h11 * h * ae[j, k]
+                            )  # fmt: skip
+                        if with_acc:
+                            for j in range(n):
+                                out[jo, 2 * n + j] = (
+                                    d00 * xs[n + j, k] + d10 * h * a0[j, k]
+                                    + d01 * xn[n + j, k] + d11 * h * ae[j, k]
+                                )  # fmt: skip
+                        jo += 1
+                    jn[k] = jo
+                xs, xn = xn, xs
+    for j in range(n2):
+        x[j] = x0[n_mesh, j]
+    return 0, last, (mc0 + n_mesh) * mesh / omega

@@ -64,6 +64,7 @@ __all__ = [
     "step_map_bytes",
     "maps_for",
     "PeriodStore",
+    "period_maps",
     "period_store",
     "period_store_bytes",
     "run_kernel",
@@ -382,6 +383,14 @@ USE_STEP_MAPS = True
 MAPS_BREAK_EVEN = 40
 
 
+#: Record a linear model's mesh periods side by side (:func:`~._kernels.kernel_linear_blocked`)
+#: rather than one after the other; False: one after the other (:func:`~._kernels.kernel_linear`).
+BLOCKED = True
+#: Mesh periods a record must take per class of step maps for the side-by-side integration
+#: (building a class's period map costs about 20 mesh periods of steps).
+BLOCKED_BREAK_EVEN = 40
+
+
 def step_map_bytes(model: DynamicModel, schedule: Schedule, classes: int) -> int:
     """Memory the step maps of some distinct mesh periods take [bytes].
 
@@ -514,6 +523,27 @@ def maps_for(
     return step_maps(model, schedule, args, classes=classes)
 
 
+def period_maps(maps: StepMaps, schedule: Schedule) -> np.ndarray:
+    """Each class's mesh period of the step maps as one affine map, for
+    :func:`run_kernel`'s ``blocks`` (:func:`~._kernels.period_maps`).
+
+    Parameters
+    ----------
+    maps : StepMaps
+        :func:`step_maps` of a model.
+    schedule : Schedule
+        Its step grid.
+
+    Returns
+    -------
+    ndarray (classes, 2 n, 2 n + 1 + 4 r)
+        The map of [x0; 1; c] to the state at the period's end, ``c`` the period's
+        transmission-error coefficients (r the rank of its :class:`~._kernels.SteBasis`; none
+        when the error is folded into the maps).
+    """
+    return kn.period_maps(maps, schedule.phi0, schedule.dphi, float(maps.omega))
+
+
 class PeriodStore(NamedTuple):
     """The steps of a motion that repeats, for :func:`run_kernel` with step maps
     (:func:`period_store`).
@@ -589,6 +619,7 @@ def run_kernel(
     out_stop: int = 0,
     drive: kn.DriveArgs = kn.STEADY,
     store: PeriodStore | None = None,
+    blocks: np.ndarray | None = None,
 ) -> tuple[int, float]:
     """Integrate some mesh periods; ``x`` is updated in place.
 
@@ -622,6 +653,10 @@ def run_kernel(
         With ``maps``: the motion repeats after ``store.period`` mesh periods from
         ``store.mc0``; those are integrated and kept, the later ones take their steps from them
         (:func:`period_store`).
+    blocks : ndarray, optional
+        With ``maps`` and without ``store``: :func:`period_maps` of them; the mesh periods are
+        then integrated side by side (:func:`~._kernels.kernel_linear_blocked`), the same steps
+        to rounding.
 
     Returns
     -------
@@ -640,7 +675,21 @@ def run_kernel(
     if out is None:
         out = np.zeros((1, 3 * model.n))
         out_stop = 0
-    if maps is not None and drive.omega.size == 0:
+    status = 1
+    if maps is not None and drive.omega.size == 0 and blocks is not None and store is None:
+        status, idx, t = kn.kernel_linear_blocked(
+            maps, blocks, x, int(mc0), int(n_mesh), schedule.phi0, schedule.dphi, schedule.brk,
+            model.omega, model.mesh.mesh_angle, float(t_out0), float(dt_out), out,
+            int(out_idx), int(out_stop), 1.0,
+        )  # fmt: skip
+        if status == 0:
+            out_idx = idx
+        else:  # it checks the mesh periods' ends only and leaves x as it was: the steps one
+            # after the other find where the state diverged (writing no output)
+            out, out_idx, out_stop = np.zeros((1, 3 * model.n)), 0, 0
+    if status == 0:
+        pass
+    elif maps is not None and drive.omega.size == 0:
         st = NO_STORE if store is None else store
         status, out_idx, t = kn.kernel_linear(
             maps, x, int(mc0), int(n_mesh), schedule.phi0, schedule.dphi, schedule.brk,

@@ -25,6 +25,7 @@ from scipy.signal import firwin, freqz, kaiser_beta, kaiserord
 
 from ..errors import GearvibError
 from . import _kernels as kn
+from . import integrate
 from .integrate import run_kernel
 
 __all__ = [
@@ -169,7 +170,7 @@ def filter_half_length(oversample: int = OVERSAMPLE) -> int:
     return stages + (equaliser(oversample).size - 1) // 2 * oversample
 
 
-def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None, clock=None, store=None):  # fmt: skip
+def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, maps=None, clock=None, store=None, lean=None):  # fmt: skip
     """Integrate from a mesh period and record the anti-aliased motion.
 
     Point samples of q and q' at ``factor fs`` give triangle-weighted averages (the interval
@@ -206,11 +207,15 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
     store : PeriodStore, optional
         With ``maps``, a motion that repeats (:func:`~.integrate.period_store`): its period is
         integrated, the rest of the record interpolated from its steps.
+    lean : ndarray (n,), optional
+        With the anti-aliased recording (``factor`` > 1): record the accelerations alone, and
+        the mesh deflection along this line-of-action vector; the integration then writes q
+        alone when it can (the mesh periods side by side), and q' is neither filtered nor kept.
 
     Returns
     -------
-    out : ndarray (n_out, 3 n)
-        [q, q', q''] at the outputs.
+    out : ndarray (n_out, 3 n), or (n_out, n + 1) with ``lean``
+        [q, q', q''] at the outputs, or [q'', q . lean].
     states : dict
         The state [q, q'] at each mark reached.
     """
@@ -220,6 +225,8 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
     drive = clock.kernel_args(model) if varying else kn.STEADY
     start_time = clock.time_of(mc_start) if varying else mc_start * t_mesh
     point = factor == 1  # plain point samples, no filter
+    if lean is not None and point:  # pragma: no cover - guarded by the caller
+        raise GearvibError("internal: a lean record needs the anti-aliased recording")
     dth = 1.0 / (factor * fs)
     if not point:
         stages = halfband_stages(factor)
@@ -234,7 +241,19 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
         mc_end = clock.mesh_at(t_last) + 2
     else:
         mc_end = mc_start + math.ceil((t_last - mc_start * t_mesh) / t_mesh + 1e-9) + 1
-    block = max(1, math.ceil(0.02 / t_mesh))  # about 20 ms of signal per block
+    # a linear model's mesh periods side by side when there are enough of them to pay for
+    # the periods' maps (integrate.BLOCKED)
+    blocks = None
+    if (
+        maps is not None
+        and not varying
+        and store is None
+        and integrate.BLOCKED
+        and mc_end - mc_start >= integrate.BLOCKED_BREAK_EVEN * maps.pt.shape[0]
+    ):
+        blocks = integrate.period_maps(maps, sched)
+    # about 20 ms of signal per block (500 ms side by side: a class's mesh periods more at once)
+    block = max(1, math.ceil((0.02 if blocks is None else 0.5) / t_mesh))
     bounds = sorted(
         {
             mc_start,
@@ -244,9 +263,11 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
         }
     )
     cols = 3 * n if point else 2 * n
+    if lean is not None and blocks is not None:
+        cols = n  # q alone
     cap = math.ceil(block * t_mesh / dth) + 2 * half + 8
     buf = np.empty((cap + 2 * factor, cols))
-    out = np.empty((n_out, 3 * n))
+    out = np.empty((n_out, 3 * n if lean is None else n + 1))
     states = {}
     g0 = 0  # global index of buf[0]
     filled = 0
@@ -275,6 +296,7 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
             out_stop=min(buf.shape[0], n_pts - g0),
             drive=drive,
             store=store,
+            blocks=blocks,
         )
         avail = g0 + filled
         if point:
@@ -285,7 +307,7 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
         if k_max >= k_done:
             # output k needs the points k f .. k f + 2 half + 2
             m = k_max - k_done + 1
-            decimate(buf, k_done * factor - g0, m, n, dth, stages, eq, out, k_done)
+            decimate(buf, k_done * factor - g0, m, n, dth, stages, eq, out, k_done, lean)
             k_done = k_max + 1
             keep = k_done * factor - g0
             rest = filled - keep
@@ -299,7 +321,7 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
     return out, states
 
 
-def decimate(buf, lo, m, n, dth, stages, eq, out, k0) -> None:
+def decimate(buf, lo, m, n, dth, stages, eq, out, k0, lean=None) -> None:
     """Anti-aliased, decimated [q, q', q''] from point samples [q, q'] at ``2^len(stages) fs``.
 
     Output ``k0 + k`` (k < m) comes from the points ``buf[lo + 2^len(stages) k + l]``: their
@@ -327,16 +349,23 @@ def decimate(buf, lo, m, n, dth, stages, eq, out, k0) -> None:
         Output [q, q', q''] at fs.
     k0 : int
         Row of ``out`` of output 0.
+    lean : ndarray (n,), optional
+        [q'', q . lean] alone, from the points of q (the first n columns of ``buf``), into
+        ``out`` (rows, n + 1).
     """
     counts = [m + eq.size - 1]
     for h in stages[::-1]:
         counts.append(2 * (counts[-1] - 1) + h.size)
     counts = counts[::-1]  # samples in front of each stage, the triangle averages first
     # one signal a row in between: the loops run along contiguous signals
-    x = np.empty((3 * n, counts[0]))
-    kn.triangle_averages(buf, lo, counts[0], n, dth, x)
+    rows = 3 * n if lean is None else n + 1
+    x = np.empty((rows, counts[0]))
+    if lean is None:
+        kn.triangle_averages(buf, lo, counts[0], n, dth, x)
+    else:
+        kn.triangle_accelerations(buf, lo, counts[0], n, dth, np.asarray(lean, float), x)
     for i, h in enumerate(stages):
-        y = np.empty((3 * n, counts[i + 1]))
+        y = np.empty((rows, counts[i + 1]))
         kn.halfband(x, h, y, counts[i + 1])
         x = y
     kn.symmetric_fir(x, eq, out, k0, m)

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -38,6 +39,8 @@ class Response:
         DOF names (``x_p, y_p, theta_p, x_g, y_g, theta_g`` [, ``x_h, y_h``]).
     displacement, velocity, acceleration : ndarray (n_t, n_dofs)
         Every DOF [m or rad, per s, per s^2]; vibratory angles from the nominal rotation.
+        With ``simulate(outputs="acceleration")`` the accelerations alone: ``displacement``,
+        ``velocity`` and the mesh signals below are None (:attr:`recorded` lists what is).
     mesh_force : ndarray (n_t,)
         Dynamic mesh force F_p [N].
     dte : ndarray (n_t,)
@@ -61,18 +64,25 @@ class Response:
 
     time: np.ndarray
     dofs: tuple[str, ...]
-    displacement: np.ndarray
-    velocity: np.ndarray
+    displacement: np.ndarray | None
+    velocity: np.ndarray | None
     acceleration: np.ndarray
-    mesh_force: np.ndarray
-    dte: np.ndarray
-    mesh_deflection: np.ndarray
-    mesh_stiffness: np.ndarray
-    contact_loss: np.ndarray
+    mesh_force: np.ndarray | None
+    dte: np.ndarray | None
+    mesh_deflection: np.ndarray | None
+    mesh_stiffness: np.ndarray | None
+    contact_loss: np.ndarray | None
     fs: float
     metadata: dict[str, Any] = field(default_factory=dict)
     model: Any = field(default=None, repr=False)
     angle: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def recorded(self) -> tuple[str, ...]:
+        """The fields that hold samples: all of them, or ``("acceleration",)`` for a response
+        simulated with ``outputs="acceleration"``."""
+        names = ("displacement", "velocity", "acceleration", *_RESPONSE_UNITS)
+        return tuple(k for k in names if getattr(self, k) is not None)
 
     def pinion_angle(self) -> np.ndarray:
         """Nominal pinion angle [rad] at the samples, from the start of the recording."""
@@ -97,10 +107,12 @@ class Response:
         return "acc_y_h" if "y_h" in self.dofs else "acc_y_p"
 
     def channel_names(self) -> list[str]:
-        """Names accepted by :meth:`channel`."""
-        names = list(_RESPONSE_UNITS)
-        for kind in _KIND:
-            names += [f"{kind}_{d}" for d in self.dofs]
+        """Names accepted by :meth:`channel` (those recorded)."""
+        rec = self.recorded
+        names = [k for k in _RESPONSE_UNITS if k in rec]
+        for kind, (field_, _) in _KIND.items():
+            if field_ in rec:
+                names += [f"{kind}_{d}" for d in self.dofs]
         return names
 
     def channel(self, name: str) -> np.ndarray:
@@ -119,10 +131,18 @@ class Response:
         """
         if name == "sensor":
             name = self.sensor
+        kind, _, dof = name.partition("_")
+        known = name in _RESPONSE_UNITS or (kind in _KIND and dof in self.dofs)
+        if known and name not in self.channel_names():
+            raise ParameterError(
+                "channel",
+                name,
+                f"a recorded channel ({', '.join(self.recorded)} here: the response was "
+                "simulated with outputs='acceleration'; outputs='all' records every channel)",
+            )
         if name in _RESPONSE_UNITS:
             return np.asarray(getattr(self, name))
-        kind, _, dof = name.partition("_")
-        if kind in _KIND and dof in self.dofs:
+        if known:
             return getattr(self, _KIND[kind][0])[:, self.dofs.index(dof)]
         raise ParameterError("channel", name, f"one of {', '.join(self.channel_names())}, sensor")
 
@@ -250,7 +270,9 @@ class Response:
             "peak_to_peak": float(np.ptp(x)),
             "kurtosis": float(kurtosis(x)),
             "dominant_frequencies": self.dominant_frequencies(channel),
-            "contact_loss_fraction": float(np.mean(self.contact_loss)),
+            "contact_loss_fraction": (
+                float(np.mean(self.contact_loss)) if self.contact_loss is not None else math.nan
+            ),
             "samples": int(self.time.size),
             "fs": self.fs,
             **{
@@ -292,11 +314,13 @@ class Response:
 
         dof_units = [self.unit(f"disp_{d}") for d in self.dofs]
         data = {
-            "displacement": (("time", "dof"), self.displacement, {"long_name": "displacement"}),
-            "velocity": (("time", "dof"), self.velocity, {"long_name": "velocity"}),
-            "acceleration": (("time", "dof"), self.acceleration, {"long_name": "acceleration"}),
+            k: (("time", "dof"), getattr(self, k), {"long_name": k})
+            for k in ("displacement", "velocity", "acceleration")
+            if getattr(self, k) is not None
         }
         for name, unit in _RESPONSE_UNITS.items():
+            if getattr(self, name) is None:
+                continue
             arr = np.asarray(getattr(self, name))
             data[name] = (
                 "time",
@@ -326,10 +350,7 @@ class Response:
         """A ``pandas.DataFrame`` indexed by time [s]: the mesh channels and every DOF's motion."""
         import pandas as pd
 
-        cols = {n: np.asarray(getattr(self, n)) for n in _RESPONSE_UNITS}
-        for kind in _KIND:
-            for d in self.dofs:
-                cols[f"{kind}_{d}"] = self.channel(f"{kind}_{d}")
+        cols = {n: self.channel(n) for n in self.channel_names()}
         return pd.DataFrame(cols, index=pd.Index(self.time, name="time"))
 
     def plot(self, channel: str = "dte", **kwargs: Any) -> Any:

@@ -69,6 +69,10 @@ MAX_OUTPUT_BYTES = 8 * 2**30
 #: acceleration, the recording's buffers, the xarray copy and the encoded file).
 OUTPUT_ARRAYS_PER_DOF = 10  # measured: 6.2 GB at 10.2 M samples of 6 DOFs
 
+#: What :func:`simulate` records (its ``outputs``): every DOF's motion and the mesh signals, or
+#: the accelerations alone.
+OUTPUT_CHOICES = ("all", "acceleration")
+
 #: Replay the steady response of a linear model at constant speed and load from the periodic
 #: start: integrate one period of the recorded samples and repeat it (see :func:`simulate`);
 #: False: always integrate the whole record.
@@ -115,6 +119,8 @@ class RunOptions:
         Anti-aliased recording (else point samples).
     oversample : int
         Oversampling of the anti-aliased recording.
+    outputs : str
+        ``"all"`` or ``"acceleration"`` (:data:`OUTPUT_CHOICES`).
     """
 
     duration: float
@@ -127,6 +133,7 @@ class RunOptions:
     settle_tolerance: float
     antialias: bool
     oversample: int
+    outputs: str = "all"
 
     @property
     def factor(self) -> int:
@@ -148,6 +155,7 @@ def check_run_options(
     antialias: bool | None = None,
     oversample: int = recording.OVERSAMPLE,
     n_dofs: int | None = None,
+    outputs: str = "all",
 ) -> RunOptions:
     """Check the options of a run against the pinion's speed, before any work.
 
@@ -160,7 +168,7 @@ def check_run_options(
         Pinion speed [Hz].
     teeth : int
         Pinion teeth z1 (the mesh frequency is ``teeth * shaft_hz``).
-    duration, fs, step, step_factor, start, settle, settle_tolerance, antialias, oversample
+    duration, fs, step, step_factor, start, settle, settle_tolerance, antialias, oversample, outputs
         As in :func:`simulate`.
     n_dofs : int, optional
         DOFs of the model, to check an explicit ``start`` state's size.
@@ -170,6 +178,8 @@ def check_run_options(
     RunOptions
     """
     mesh_hz = shaft_hz * teeth
+    if not isinstance(outputs, str) or outputs not in OUTPUT_CHOICES:
+        raise ParameterError("outputs", outputs, " or ".join(repr(c) for c in OUTPUT_CHOICES))
     explicit = not isinstance(start, str)
     if not explicit and start not in START_CHOICES:
         raise ParameterError("start", start, "'periodic', 'static' or a state array")
@@ -246,6 +256,7 @@ def check_run_options(
         settle_tolerance=settle_tolerance,
         antialias=bool(antialias),
         oversample=int(oversample),
+        outputs=outputs,
     )
 
 
@@ -302,6 +313,7 @@ def simulate(
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
     oversample: int = recording.OVERSAMPLE,
+    outputs: str = "all",
     **overrides,
 ) -> Response:
     """Simulate the vibration of a gear pair at a speed and load, constant or varying.
@@ -398,6 +410,13 @@ def simulate(
         band: for the study's pair's accelerations, lines below 0.45 fs that are not mesh
         harmonics reach 3.5e-4 of the largest harmonic at 4, 3.6e-5 at 8 and 4.9e-6 at 16
         (at a quarter and three quarters more time). Interval averages (a box) left 2.9e-3 at 4.
+    outputs : {"all", "acceleration"}
+        What the response holds: every DOF's displacement, velocity and acceleration and the
+        mesh signals (default), or the accelerations alone (what accelerometers measure,
+        :func:`gearvib.measure`), the other fields None. The accelerations are the same either
+        way (to rounding); the lean record skips filtering the rest, and a linear model at
+        constant speed then integrates its positions alone: a time-stepped case takes about
+        half the time (``benchmarks/bench_database.py``). The mesh deflection is still checked.
     **overrides
         Fields of :class:`DynamicParameters` (``friction=0``, ``backlash=1e-5`` ...).
 
@@ -459,6 +478,7 @@ def simulate(
         settle_tolerance=settle_tolerance,
         antialias=antialias,
         oversample=oversample,
+        outputs=outputs,
     )
     _ste_period(params.transmission_error, pair.pinion.teeth)  # its orders checked
     with warnings.catch_warnings(record=True) as caught:
@@ -491,6 +511,7 @@ def simulate_model(
     settle_tolerance: float = 1e-6,
     antialias: bool | None = None,
     oversample: int = recording.OVERSAMPLE,
+    outputs: str = "all",
 ) -> Response:
     """Integrate an already assembled :class:`DynamicModel` (a custom one, with added DOFs).
 
@@ -500,7 +521,7 @@ def simulate_model(
     ----------
     model : DynamicModel
         The assembled model (:func:`~gearvib.dynamics.build_model`, or a custom one).
-    duration, fs, step, step_factor, start, settle, settle_tolerance, antialias, oversample
+    duration, fs, step, step_factor, start, settle, settle_tolerance, antialias, oversample, outputs
         As in :func:`simulate`.
 
     Returns
@@ -523,6 +544,7 @@ def simulate_model(
         settle_tolerance=settle_tolerance,
         antialias=antialias,
         oversample=oversample,
+        outputs=outputs,
     )
     return _simulate(model, options, t_wall)
 
@@ -596,6 +618,7 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         )
     marks = (plan.mc_rec, plan.mc_rec + nocc)
     time_ = np.arange(n_out) * (1.0 / fs)
+    lean = opt.outputs == "acceleration"
     if replay is not None:
         rec, periodicity = _record_replayed(
             model, sched, x, args, plan, t_out0, opt, marks, maps, replay
@@ -611,10 +634,32 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
             model, time_[:m], rec[:, :n], rec[:, n : 2 * n], rec[:, 2 * n :], t_out0,
             opt.antialias, None, None, plan.mc_rec * mesh.mesh_angle,
         )  # fmt: skip
-        signals = {k: _repeat(v, replay, n_out) for k, v in signals.items()}
-        out = _repeat(rec, replay, n_out)
-        q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
+        if lean:
+            signals = dict.fromkeys(signals)
+            q = qd = None
+            qdd = _repeat(rec[:, 2 * n :], replay, n_out)
+        else:
+            signals = {k: _repeat(v, replay, n_out) for k, v in signals.items()}
+            out = _repeat(rec, replay, n_out)
+            q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
         angle = None
+    elif lean and factor > 1:
+        # the accelerations and the mesh deflection alone (the deflection for its check)
+        out, states = recording.record(
+            model, sched, x, args, plan.mc_start, t_out0, n_out, fs, factor, marks, maps=maps,
+            clock=clock, lean=model.loa_vector,
+        )  # fmt: skip
+        if not np.all(np.isfinite(out)):
+            raise GearvibError("the integration produced non-finite output")
+        q = qd = None
+        qdd = out[:, :n]
+        _check_deflection(model, time_, _deflection_bound(model, out[:, n]), t_out0)
+        periodicity = math.nan  # the states' ranges are not recorded
+        angle = speed = None
+        if clock is not None:
+            angle, speed = clock.angle(time_ + t_out0)
+            angle = angle - plan.mc_rec * mesh.mesh_angle
+        signals = dict.fromkeys(_MESH_SIGNALS)
     else:
         out, states = recording.record(
             model, sched, x, args, plan.mc_start, t_out0, n_out, fs, factor, marks, maps=maps,
@@ -637,7 +682,11 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
             model, time_, q, qd, qdd, t_out0, opt.antialias, angle, speed,
             plan.mc_rec * mesh.mesh_angle,
         )  # fmt: skip
+        if lean:  # point samples: all recorded, the accelerations kept
+            q = qd = None
+            signals = dict.fromkeys(signals)
     meta = _metadata(model, sched, opt, plan, maps, periodicity)
+    meta["outputs"] = opt.outputs
     meta["replayed_period_samples"] = 0 if replay is None else replay.period
     meta["replayed_from_sample"] = 0 if replay is None else replay.start
     if clock is not None:
@@ -977,6 +1026,20 @@ def faults_json(faults) -> str:
 #: touch beyond their windows at the tip corners (:data:`.mesh.EXTENSION` of a base pitch), and
 #: past this deflection the pairs would touch further out than that.
 DEFLECTION_LIMIT = 0.05
+
+
+#: The mesh signals of a :class:`Response` (None when ``outputs="acceleration"``).
+_MESH_SIGNALS = ("mesh_force", "dte", "mesh_deflection", "mesh_stiffness", "contact_loss")
+
+
+def _deflection_bound(model: DynamicModel, y: np.ndarray) -> np.ndarray:
+    """What the mesh deflection d = y - e is at least (y > 0) or at most (y < 0) from the
+    deflection y along the line of action alone: y moved towards zero by the largest
+    transmission error |e| can reach (the sum of its amplitudes); a bound beyond the
+    deflection's limits puts d beyond them too (:func:`_check_deflection`)."""
+    ste = model.parameters.transmission_error
+    emax = 0.0 if ste is None else float(np.sum(np.abs(np.asarray(ste.amplitudes, float))))
+    return np.sign(y) * np.maximum(np.abs(y) - emax, 0.0)
 
 
 def _check_deflection(model: DynamicModel, time_, d, t_out0) -> None:
