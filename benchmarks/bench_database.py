@@ -13,7 +13,7 @@ acceleration, 20 dB SNR):
   mesh periods one after the other (``integrate.BLOCKED = False``), what a sweep cost before.
   Target >= 100.
 * time-stepped: the same with ISO 1328 grade-6 errors on both gears (their hunting period,
-  2.8 s, is longer than the record), same baseline. Target >= 40.
+  2.8 s, is longer than the record), as many cases, same baseline. Target >= 40.
 * scaling: the replayable cases on 1 and on 2 workers (target >= 1.8x), beside the speed-up of a
   trivial GIL-free loop on 2 threads in the same run (what the shared machine lets through).
 * the full sweep: ``--cases`` cases (default 5000) of crack depths 0.5-3 mm and pitting 5-30 %
@@ -132,7 +132,7 @@ def main() -> int:
     stepped_spec = _spec(
         [{"type": "healthy"}, crack],
         grade=[6],
-        sampling={"method": "lhs", "samples": max(4, n_small // 5)},
+        sampling={"method": "lhs", "samples": n_small},
         name="stepped",
     )
     gdb.run(_spec([{"type": "healthy"}]), tempfile.mkdtemp() + "/warm", workers=1)  # JIT, caches
@@ -216,9 +216,10 @@ def main() -> int:
 
 Issue 15's targets, on {WORKERS} cores, cases of 1 s at 51.2 kHz of the reference pair (median
 and range of {args.repeats} runs; simulated seconds per wall-clock second, each case simulated,
-measured, given its raw RMS, kurtosis and sideband level and committed). Baseline in the same run:
-`simulate_batch` (threads, simulation only) of the same cases with the replay off, what a sweep
-cost before. A trivial GIL-free loop ran {res["machine_parallel_speedup"]:.2f}x faster on 2
+measured, given its raw RMS, kurtosis and sideband level and committed; the rate includes the
+run's start, its workers' first cases and its end). Baseline in the same run: `simulate_batch`
+(threads, simulation only, every signal recorded) of the same cases with the replay off and the
+mesh periods one after the other, what a sweep cost before. A trivial GIL-free loop ran {res["machine_parallel_speedup"]:.2f}x faster on 2
 threads than on one in this run (2.0 on an idle machine).
 
 | row | cases | gearvib.database | baseline | speed-up | target |

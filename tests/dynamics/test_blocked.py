@@ -186,3 +186,57 @@ def test_the_lean_record_still_checks_the_mesh_deflection():
 def test_outputs_must_be_one_of_the_choices(bad):
     with pytest.raises(ParameterError, match=r"outputs = .* is not allowed: expected 'all' or "):
         simulate(duration=0.05, outputs=bad)
+
+
+def test_kept_class_maps_are_those_built_afresh(stepped):
+    """Another gearbox of the same grade (a sweep's repeat) has other errors but the same step
+    maps (an error that varies between mesh periods is not in them): the second model takes
+    them all from the first's (the cache), and they equal a fresh build."""
+    pair = stepped["pair"]
+    errs = [
+        ge.GearErrors.from_grade(g, 6, seed=7 + k) for k, g in enumerate((pair.pinion, pair.gear))
+    ]
+    other = StaticTransmissionError.from_gear_errors(pair, *errs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        first = simulate(**dict(stepped, duration=0.05)).model
+        second = simulate(**dict(stepped, duration=0.05, transmission_error=other)).model
+    sched = itg.make_schedule(first)
+
+    def build(model, clear):
+        if clear:
+            itg._CLASS_MAPS.clear()
+            itg._PERIOD_MAPS.clear()
+        maps = itg.step_maps(model, sched, itg.kernel_args(model))
+        return maps, itg.period_maps(maps, sched)
+
+    a, za = build(first, True)
+    kept = len(itg._CLASS_MAPS)
+    assert kept == a.classes == 3
+    b, zb = build(second, False)
+    assert len(itg._CLASS_MAPS) == kept  # nothing new: all taken from the first
+    assert np.array_equal(a.keys, b.keys)
+    c, zc = build(second, True)  # afresh
+    for name in ("pt", "r", "at0", "c0", "ate", "ce", "rin", "ain"):
+        assert np.array_equal(getattr(b, name), getattr(c, name)), name
+    assert np.array_equal(zb, zc)
+    assert not np.array_equal(a.ste_phase, b.ste_phase)  # each keeps its own errors' series
+
+
+def test_a_model_that_differs_does_not_take_kept_maps(stepped):
+    """Another load, damping, mean stiffness (the mesh damping follows it) or step grid changes
+    every class's digest."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m1 = simulate(**dict(stepped, duration=0.05)).model
+        m2 = simulate(**dict(stepped, duration=0.05, torque=25.0)).model
+        m3 = simulate(**dict(stepped, duration=0.05, mesh_damping_ratio=0.08)).model
+        m4 = simulate(**dict(stepped, duration=0.05, faults=[])).model  # its mean k, its c_m
+    sched = itg.make_schedule(m1)
+    keys = [itg.step_maps(m, sched, itg.kernel_args(m)).keys for m in (m1, m2, m3, m4)]
+    fine = itg.make_schedule(m1, step_factor=0.4)
+    keys.append(itg.step_maps(m1, fine, itg.kernel_args(m1)).keys)
+    seen = [{k.tobytes() for k in ks} for ks in keys]
+    for i in range(len(seen)):
+        for j in range(i + 1, len(seen)):
+            assert not seen[i] & seen[j], (i, j)

@@ -80,6 +80,28 @@ def _gearbox_errors(spec_json: str, grade: int, repeat: int):
     return StaticTransmissionError.from_gear_errors(pair, *errs)
 
 
+#: Gearboxes (grade and repeat) whose transmission error the driver computes before forking its
+#: workers, which then share it, at most (about 0.1 s each; more are left to the workers).
+SHARED_GEARBOXES = 8
+
+
+def _prepare(spec_json: str, todo) -> None:
+    """What the cases ``todo`` need before their first one runs, made in the driver that forks
+    the workers (which then share it instead of each making it): the signal modules (pandas
+    takes 0.4 s to import) and the transmission errors of the gearboxes (grade and repeat) the
+    cases use, when there are at most :data:`SHARED_GEARBOXES` of them."""
+    from .. import measurement, signal  # noqa: F401
+
+    cases = _spec(spec_json).cases()
+    boxes = {(cases[i].labels["grade"], cases[i].labels["repeat"]) for i in todo}
+    boxes = {b for b in boxes if b[0] > 0}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        if len(boxes) <= SHARED_GEARBOXES:
+            for grade, repeat in sorted(boxes):
+                _gearbox_errors(spec_json, grade, repeat)
+
+
 def case_indicators(spec: DatabaseSpec, signal, pair, shaft_hz: float) -> dict:
     """The indicators of one case's channels: those of :func:`gearvib.signal.analyze_signal` on
     each shaft of ``spec.analysis.shafts`` (TSA at the nominal speed), the raw record's RMS and
@@ -376,6 +398,7 @@ def run_database(
 
         warmup()  # compiled once here; forked workers inherit the loaded kernels
         _spec(spec_json), _pair(spec_json)  # and the parsed spec and pair
+        _prepare(spec_json, todo)  # and what every case needs first
         # the driver's objects out of the collector's sight: forked workers neither scan nor
         # copy them (gc.freeze, CPython's advice for fork), at no cost here (a collection
         # took 70 ms)

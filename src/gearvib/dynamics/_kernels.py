@@ -284,6 +284,10 @@ class StepMaps(NamedTuple):
     ste_b, ste_vr, ste_vi : ndarray
         The series over the steps' points in few terms (:class:`SteBasis`), evaluated at each
         mesh period's absolute angle: it need not repeat over the stiffness period.
+    keys : ndarray of uint8 (classes, 32)
+        A digest of what each class's maps are made from (the model, the step grid and the
+        stiffness rows of its pairs): equal digests, equal maps
+        (:func:`gearvib.dynamics.integrate.step_maps` keeps recent ones).
     """
 
     cls: np.ndarray
@@ -305,6 +309,7 @@ class StepMaps(NamedTuple):
     ste_b: np.ndarray
     ste_vr: np.ndarray
     ste_vi: np.ndarray
+    keys: np.ndarray = np.zeros((0, 32), np.uint8)
 
     @property
     def classes(self) -> int:
@@ -1835,13 +1840,14 @@ def _column_accelerations(cst, ain, amat, g, i, slot, e, xs, out, varying):
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"})
-def period_maps(maps, phi0, dphi, omega):
+def period_maps(maps, phi0, dphi, omega, need):
     """Each class's whole mesh period as one affine map (:func:`kernel_linear_blocked`):
     ``z[g]`` (2n x (2n + 1 + 4 r)) takes [x0; 1; c] to the state at the period's end, with
     ``c`` the period's transmission-error coefficients [br; bi; dr; di] (:func:`ste_coefficients`;
     none when the error is folded into the maps). Built by taking the steps of
     :func:`kernel_linear_blocked` on the columns of the identity, of the constant and of each
-    coefficient (whose e and e' are the basis's functions)."""
+    coefficient (whose e and e' are the basis's functions); the classes where ``need`` is
+    False are left zero."""
     pt = maps.pt
     ng = pt.shape[0]
     ns = pt.shape[1]
@@ -1859,6 +1865,8 @@ def period_maps(maps, phi0, dphi, omega):
     s[n2] = 1.0
     c1 = n2 + 1  # the coefficients' first column
     for g in range(ng):
+        if not need[g]:
+            continue
         xs = slab[0]
         xn = slab[1]
         for j in range(n2):
@@ -1902,8 +1910,9 @@ def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh,
     (their rounding moves the rigid-body coordinate by a few ulp over a mesh period); it is
     made once a mesh period instead, on the period's start states: the rigid-body coordinate
     moves by exactly ``T rho . q'`` over the period T. The transmission error's e and e' at
-    every point of the mesh periods come first, as one matrix product of the periods'
-    coefficients and the basis (:class:`SteBasis`)."""
+    every point of a chunk's mesh periods come first, from the periods' coefficients and the
+    basis (:class:`SteBasis`). No BLAS call: its threads would only wait on products this
+    small."""
     cls = maps.cls
     samp = maps.ste_amplitude
     om = maps.omega
@@ -1932,14 +1941,19 @@ def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh,
             for jt in range(samp.size):
                 arg = w[jt] * phi + maps.ste_phase[jt]
                 phase[im, jt] = complex(samp[jt] * math.cos(arg), samp[jt] * math.sin(arg))
-        cb = np.dot(phase, maps.ste_b)
-        cd = np.dot(phase * (1j * w), maps.ste_b)
+        bm = maps.ste_b
         for im in range(n_mesh):
             for q in range(nr):
-                coef[im, q] = cb[im, q].real
-                coef[im, nr + q] = cb[im, q].imag
-                coef[im, 2 * nr + q] = cd[im, q].real
-                coef[im, 3 * nr + q] = cd[im, q].imag
+                cb = 0j
+                cd = 0j
+                for jt in range(samp.size):
+                    t = phase[im, jt] * bm[jt, q]
+                    cb += t
+                    cd += t * (1j * w[jt])
+                coef[im, q] = cb.real
+                coef[im, nr + q] = cb.imag
+                coef[im, 2 * nr + q] = cd.real
+                coef[im, 3 * nr + q] = cd.imag
     for j in range(n2):
         x0[0, j] = x[j]
     for im in range(n_mesh):
@@ -2023,8 +2037,17 @@ def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh,
                 for q in range(4 * nr):
                     cc[q, k] = coef[im, q]
             if varying:  # e and e' [m/s] at every point: (steps + 1, nk) each
-                ste_e = np.dot(vrt, cc[:nr]) - np.dot(vit, cc[nr : 2 * nr])
-                ste_d = (np.dot(vrt, cc[2 * nr : 3 * nr]) - np.dot(vit, cc[3 * nr :])) * om
+                ste_e = np.zeros((ns + 1, nk))
+                ste_d = np.zeros((ns + 1, nk))
+                for p in range(ns + 1):
+                    for q in range(nr):
+                        a = vrt[p, q]
+                        b = vit[p, q]
+                        for k in range(nk):
+                            ste_e[p, k] += a * cc[q, k] - b * cc[nr + q, k]
+                            ste_d[p, k] += a * cc[2 * nr + q, k] - b * cc[3 * nr + q, k]
+                    for k in range(nk):
+                        ste_d[p, k] *= om
                 for k in range(nk):
                     e[2, k] = ste_e[0, k]
                     e[3, k] = ste_d[0, k]

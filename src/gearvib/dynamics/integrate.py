@@ -30,6 +30,17 @@ once per run and ``kernel_linear`` then takes a step as one
 (2n x 2n) matrix-vector product, several times faster than the direct kernel on the
 study's pair, with the same result to rounding (tests/dynamics/test_step_maps.py).
 
+A long record of the linear model takes its mesh periods side by side
+(``kernel_linear_blocked``, :data:`BLOCKED`): each class's whole mesh period is one affine map
+of its start state and the period's transmission-error coefficients (:func:`period_maps`), so
+the start states of all the record's mesh periods come first, a small product each, and the
+steps inside them then run for all the mesh periods of a class at once, the loops along the
+periods (which vectorises, where one period after the other is a chain of dependent products).
+The record is the sequential kernel's to 2e-11 of a channel's range
+(tests/dynamics/test_blocked.py). The step maps of the last classes built are kept by a digest
+of what they are made from (:data:`CLASS_CACHE_SIZE`): a sweep's repeats and noise levels of
+one case share them.
+
 References
 ----------
 Hairer, E., Norsett, S. P., & Wanner, G. (1993). *Solving Ordinary Differential Equations I*,
@@ -411,6 +422,55 @@ def step_map_bytes(model: DynamicModel, schedule: Schedule, classes: int) -> int
     return 8 * per_step * schedule.steps_per_mesh * classes
 
 
+#: The step maps (and :func:`period_maps`) of the last classes built, by their digest: a sweep's
+#: cases at one operating point share their healthy mesh periods' maps.
+CLASS_CACHE_SIZE = 12
+_CLASS_MAPS: collections.OrderedDict = collections.OrderedDict()
+NO_KEYS = np.zeros((0, 32), np.uint8)
+_PERIOD_MAPS: collections.OrderedDict = collections.OrderedDict()
+#: Fields of :class:`~._kernels.MeshArgs` with a row per occurrence of a pair: a class's maps
+#: depend on the rows of the pairs in contact during it only.
+_PER_PAIR = ("contact_stiffness", "k_in", "k_out")
+
+
+def _digest(h, value) -> None:
+    """Feed a kernel argument (an array, a number or a tuple of them) into the hash ``h``."""
+    if isinstance(value, np.ndarray):
+        h.update(f"{value.dtype}{value.shape}".encode())
+        h.update(np.ascontiguousarray(value).data)
+    elif isinstance(value, tuple):
+        for v in value:
+            _digest(h, v)
+    else:
+        h.update(repr(value).encode())
+
+
+def _class_keys(args: KernelArgs, schedule: Schedule, first, varying: bool) -> np.ndarray:
+    """A digest (32 bytes) of what each class's step maps are made from: every kernel argument
+    (the mesh's per-pair rows only for the pairs that can be in contact during the class's
+    mesh period), the step grid and the class's mesh period when a transmission error is folded
+    into the maps (it depends on the absolute angle)."""
+    mesh = args.mesh
+    common = hashlib.sha256(b"step maps 1")
+    _digest(common, tuple(v for k, v in args._asdict().items() if k != "mesh"))
+    _digest(common, tuple(v for k, v in mesh._asdict().items() if k not in _PER_PAIR))
+    _digest(common, (schedule.phi0, schedule.dphi, schedule.brk, varying))
+    nocc = mesh.contact_stiffness.shape[0]
+    depth = int(mesh.exit_angle / mesh.mesh_angle) + 2
+    folded = np.asarray(args.ste_amplitude).size > 0
+    keys = np.empty((len(first), 32), np.uint8)
+    for j, mcm in enumerate(first):
+        h = common.copy()
+        rows = [(int(mcm) - d) % nocc for d in range(depth + 1)]
+        for k in _PER_PAIR:
+            a = np.asarray(getattr(mesh, k))
+            _digest(h, a[rows] if a.ndim and a.shape[0] == nocc else a)
+        if folded:
+            _digest(h, int(mcm))
+        keys[j] = np.frombuffer(h.digest(), np.uint8)
+    return keys
+
+
 def step_maps(
     model: DynamicModel, schedule: Schedule, args: KernelArgs | None = None, classes=None
 ) -> StepMaps | None:
@@ -458,7 +518,14 @@ def step_maps(
     ce = np.empty((g, ns, n))
     rin = np.zeros((g, ns, 6 if varying else 0, 2 * n))
     ain = np.zeros((g, ns, 4 if varying else 0, n))
+    keys = _class_keys(args, schedule, first, varying) if CLASS_CACHE_SIZE else NO_KEYS
     for j, mcm in enumerate(first):
+        kept = _CLASS_MAPS.get(keys[j].tobytes()) if CLASS_CACHE_SIZE else None
+        if kept is not None:  # the same class of an earlier model (a sweep's healthy pairs)
+            _CLASS_MAPS.move_to_end(keys[j].tobytes())
+            for dst, src in zip((pt, r, at0, c0, ate, ce, rin, ain), kept, strict=True):
+                dst[j] = src
+            continue
         kn.step_maps_kernel(
             args, int(mcm), schedule.phi0, schedule.dphi, schedule.brk,
             pt[j], r[j], at0[j], c0[j], ate[j], ce[j],
@@ -467,20 +534,21 @@ def step_maps(
             kn.step_inputs_kernel(
                 args, int(mcm), schedule.phi0, schedule.dphi, schedule.brk, rin[j], ain[j]
             )
-    if varying:  # the middle's (e, e') as the Hermite interpolant of the ends' (ste_middle)
-        h = (schedule.dphi / float(args.omega))[None, :, None]
-        r0, d0, rm, dm, rb, db = (rin[:, :, j, :] for j in range(6))
-        rin = np.ascontiguousarray(
-            np.stack(
-                [
-                    r0 + 0.5 * rm - 1.5 * dm / h,
-                    d0 + 0.125 * h * rm - 0.25 * dm,
-                    rb + 0.5 * rm + 1.5 * dm / h,
-                    db - 0.125 * h * rm - 0.25 * dm,
-                ],
-                axis=2,
+            # the middle's (e, e') as the Hermite interpolant of the ends' (ste_middle)
+            h = (schedule.dphi / float(args.omega))[:, None]
+            r0, d0, rm, dm, rb, db = (rin[j, :, i, :].copy() for i in range(6))
+            rin[j, :, 0, :] = r0 + 0.5 * rm - 1.5 * dm / h
+            rin[j, :, 1, :] = d0 + 0.125 * h * rm - 0.25 * dm
+            rin[j, :, 2, :] = rb + 0.5 * rm + 1.5 * dm / h
+            rin[j, :, 3, :] = db - 0.125 * h * rm - 0.25 * dm
+        if CLASS_CACHE_SIZE:  # views: the maps are never written once built
+            _CLASS_MAPS[keys[j].tobytes()] = tuple(
+                a[j] for a in (pt, r, at0, c0, ate, ce, rin, ain)
             )
-        )
+            while len(_CLASS_MAPS) > CLASS_CACHE_SIZE:
+                _CLASS_MAPS.popitem(last=False)
+    if varying:
+        rin = np.ascontiguousarray(rin[:, :, :4, :])
     if model.rigid_mode is not None:
         phi = model.rigid_mode.astype(float)
         rho = model.mass @ phi
@@ -495,7 +563,7 @@ def step_maps(
         basis = kn.NO_STE
     return StepMaps(
         cls, pt, r, at0, c0, ate, ce, rho, urho, rin, ain, amp, order, phase,
-        float(args.teeth), float(args.omega), basis.b, basis.vr, basis.vi,
+        float(args.teeth), float(args.omega), basis.b, basis.vr, basis.vi, keys,
     )  # fmt: skip
 
 
@@ -541,7 +609,23 @@ def period_maps(maps: StepMaps, schedule: Schedule) -> np.ndarray:
         transmission-error coefficients (r the rank of its :class:`~._kernels.SteBasis`; none
         when the error is folded into the maps).
     """
-    return kn.period_maps(maps, schedule.phi0, schedule.dphi, float(maps.omega))
+    basis = hashlib.sha256(
+        maps.ste_vr.tobytes() + maps.ste_vi.tobytes() + np.float64(maps.omega).tobytes()
+    ).digest()
+    keys = [k.tobytes() + basis for k in maps.keys]
+    need = np.array([k not in _PERIOD_MAPS for k in keys], dtype=bool)
+    if len(keys) != maps.classes:  # maps made elsewhere, without digests
+        need[:] = True
+    z = kn.period_maps(maps, schedule.phi0, schedule.dphi, float(maps.omega), need)
+    for g, key in enumerate(keys):
+        if need[g]:
+            _PERIOD_MAPS[key] = z[g].copy()
+        else:
+            _PERIOD_MAPS.move_to_end(key)
+            z[g] = _PERIOD_MAPS[key]
+    while len(_PERIOD_MAPS) > CLASS_CACHE_SIZE:
+        _PERIOD_MAPS.popitem(last=False)
+    return z
 
 
 class PeriodStore(NamedTuple):

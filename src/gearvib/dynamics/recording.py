@@ -46,6 +46,9 @@ __all__ = [
 OVERSAMPLE = 4
 #: Oversampling factors accepted (``simulate(oversample=...)``): powers of two.
 OVERSAMPLE_CHOICES = (4, 8, 16, 32)
+#: Outputs decimated at a time at most (about 80 ms of signal at 51.2 kHz): the filters'
+#: signals stay in the cache.
+DECIMATE_OUTPUTS = 4096
 #: Stop-band attenuation of every stage [dB].
 STOPBAND_DB = 100.0
 #: The band every stage keeps clean, and the final stage's pass band and stop band [x fs].
@@ -305,9 +308,11 @@ def record(model, sched, x, args, mc_start, t_out0, n_out, fs, factor, marks, ma
             continue
         k_max = min(n_out - 1, (avail - 2 * half - 3) // factor)
         if k_max >= k_done:
-            # output k needs the points k f .. k f + 2 half + 2
-            m = k_max - k_done + 1
-            decimate(buf, k_done * factor - g0, m, n, dth, stages, eq, out, k_done, lean)
+            # output k needs the points k f .. k f + 2 half + 2; at most DECIMATE_OUTPUTS at a
+            # time, so that the filters' signals stay in the cache
+            for k0 in range(k_done, k_max + 1, DECIMATE_OUTPUTS):
+                m = min(DECIMATE_OUTPUTS, k_max + 1 - k0)
+                decimate(buf, k0 * factor - g0, m, n, dth, stages, eq, out, k0, lean)
             k_done = k_max + 1
             keep = k_done * factor - g0
             rest = filled - keep

@@ -34,6 +34,7 @@ from .integrate import (
     kernel_args,
     make_schedule,
     maps_for,
+    period_maps,
     period_store,
     period_store_bytes,
     run_kernel,
@@ -42,7 +43,7 @@ from .integrate import (
 from .mesh import extended_contact_force
 from .model import DynamicModel, build_model
 from .operating import Clock, Profile, as_profile
-from .parameters import DynamicParameters, read_supports
+from .parameters import DynamicParameters, StaticTransmissionError, read_supports
 from .response import Response
 from .steady import START_CHOICES, _without_rigid, plan_start
 
@@ -630,15 +631,17 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         # the transmission error repeat over the period), so they are derived from those and
         # the record and the signals laid out by repeating their last period
         m = replay.samples
-        signals = _mesh_signals(
-            model, time_[:m], rec[:, :n], rec[:, n : 2 * n], rec[:, 2 * n :], t_out0,
-            opt.antialias, None, None, plan.mc_rec * mesh.mesh_angle,
-        )  # fmt: skip
-        if lean:
-            signals = dict.fromkeys(signals)
+        if lean:  # the accelerations alone; the mesh deflection checked over the samples
+            y = rec[:, :n] @ model.loa_vector
+            _check_deflection(model, time_[:m], _deflection_bound(model, y), t_out0)
+            signals = dict.fromkeys(_MESH_SIGNALS)
             q = qd = None
             qdd = _repeat(rec[:, 2 * n :], replay, n_out)
         else:
+            signals = _mesh_signals(
+                model, time_[:m], rec[:, :n], rec[:, n : 2 * n], rec[:, 2 * n :], t_out0,
+                opt.antialias, None, None, plan.mc_rec * mesh.mesh_angle,
+            )  # fmt: skip
             signals = {k: _repeat(v, replay, n_out) for k, v in signals.items()}
             out = _repeat(rec, replay, n_out)
             q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
@@ -1083,21 +1086,30 @@ def warmup() -> float:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         ms = mesh_stiffness(pair, points_per_mesh=8)
-    model = build_model(pair, ms)
+    # with a transmission error that varies from one mesh period to the next (its inputs)
+    ste = StaticTransmissionError((1e-7,), orders=(1.0 / pair.pinion.teeth,))
+    model = build_model(pair, ms, parameters=DynamicParameters(transmission_error=ste))
     sched = make_schedule(model)
     args = kernel_args(model)
     maps = step_maps(model, sched, args)
+    blocks = period_maps(maps, sched)
     kn.mesh_period_matrix(maps, 0, np.empty((2 * model.n, 2 * model.n)))
     for m in (None, maps):
         for cols in (2, 3):  # anti-aliased [q, q'] and point samples [q, q', q'']
-            x = np.zeros(2 * model.n)
-            out = np.zeros((4, cols * model.n))
-            run_kernel(model, sched, x, 0, 1, args=args, maps=m, out=out, dt_out=1e-5, out_stop=4)
+            for b in (None, blocks) if m is not None else (None,):
+                x = np.zeros(2 * model.n)
+                out = np.zeros((4, cols * model.n))
+                run_kernel(
+                    model, sched, x, 0, 1, args=args, maps=m, out=out, dt_out=1e-5, out_stop=4,
+                    blocks=b,
+                )  # fmt: skip
     over = recording.OVERSAMPLE
     buf = np.zeros((2 * recording.filter_half_length(over) + 3, 2 * model.n))
-    out = np.zeros((1, 3 * model.n))
     eq = recording.equaliser(over)
-    recording.decimate(buf, 0, 1, model.n, 1e-6, recording.halfband_stages(over), eq, out, 0)
+    for lean in (None, model.loa_vector):  # all the motion, or the accelerations alone
+        out = np.zeros((1, 3 * model.n if lean is None else model.n + 1))
+        stages = recording.halfband_stages(over)
+        recording.decimate(buf, 0, 1, model.n, 1e-6, stages, eq, out, 0, lean)
     model.mesh_terms(np.array([0.0, 0.1]))
     model.mesh_force(np.ones(2), np.ones(2), np.zeros(2))
     return time.perf_counter() - t0
