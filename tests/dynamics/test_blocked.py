@@ -101,6 +101,25 @@ def test_period_maps_are_the_steps_of_a_mesh_period(stepped):
         assert np.allclose(one, two, rtol=0, atol=1e-12 * np.max(np.abs(one)))
 
 
+def test_no_mesh_period_and_a_wrong_buffer_are_safe(stepped):
+    """Zero mesh periods side by side write nothing; a buffer of [q] alone is refused by the
+    kernels that write [q, q'] (they write whole rows unchecked)."""
+    from gearvib.errors import GearvibError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = simulate(**dict(stepped, duration=0.05)).model
+    sched = itg.make_schedule(model)
+    maps = itg.step_maps(model, sched, itg.kernel_args(model))
+    z = itg.period_maps(maps, sched)
+    x = np.full(2 * model.n, 1e-7)
+    out = np.full((4, model.n), np.nan)
+    idx, _ = itg.run_kernel(model, sched, x, 10, 0, maps=maps, blocks=z, out=out, out_stop=4)
+    assert idx == 0 and np.all(np.isnan(out)) and np.all(x == 1e-7)
+    with pytest.raises(GearvibError, match="output buffer"):
+        itg.run_kernel(model, sched, x, 0, 1, maps=maps, out=out, out_stop=4)
+
+
 def test_the_blocked_kernel_reports_a_divergence_as_the_sequential_one(monkeypatch):
     import dataclasses
 

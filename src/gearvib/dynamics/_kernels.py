@@ -1930,6 +1930,8 @@ def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh,
     rho = maps.rho
     urho = maps.urho
     t_period = mesh / omega
+    if n_mesh <= 0:
+        return 0, out_idx, mc0 * mesh / omega
     # the mesh periods' start states and coefficients
     x0 = np.empty((n_mesh + 1, n2))
     coef = np.zeros((n_mesh, 4 * nr))

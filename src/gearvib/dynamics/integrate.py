@@ -52,6 +52,7 @@ from __future__ import annotations
 import collections
 import hashlib
 import math
+import threading
 from typing import NamedTuple
 
 import numpy as np
@@ -428,6 +429,26 @@ CLASS_CACHE_SIZE = 12
 _CLASS_MAPS: collections.OrderedDict = collections.OrderedDict()
 NO_KEYS = np.zeros((0, 32), np.uint8)
 _PERIOD_MAPS: collections.OrderedDict = collections.OrderedDict()
+_CACHE_LOCK = threading.Lock()  # simulate_batch's threads share the caches
+
+
+def _kept(cache: collections.OrderedDict, key: bytes):
+    """The value kept under ``key`` (made the most recent), or None."""
+    with _CACHE_LOCK:
+        value = cache.get(key)
+        if value is not None:
+            cache.move_to_end(key)
+        return value
+
+
+def _keep(cache: collections.OrderedDict, key: bytes, value) -> None:
+    """Keep ``value`` under ``key``, the oldest dropped beyond :data:`CLASS_CACHE_SIZE`."""
+    with _CACHE_LOCK:
+        cache[key] = value
+        while len(cache) > CLASS_CACHE_SIZE:
+            cache.popitem(last=False)
+
+
 #: Fields of :class:`~._kernels.MeshArgs` with a row per occurrence of a pair: a class's maps
 #: depend on the rows of the pairs in contact during it only.
 _PER_PAIR = ("contact_stiffness", "k_in", "k_out")
@@ -520,9 +541,8 @@ def step_maps(
     ain = np.zeros((g, ns, 4 if varying else 0, n))
     keys = _class_keys(args, schedule, first, varying) if CLASS_CACHE_SIZE else NO_KEYS
     for j, mcm in enumerate(first):
-        kept = _CLASS_MAPS.get(keys[j].tobytes()) if CLASS_CACHE_SIZE else None
-        if kept is not None:  # the same class of an earlier model (a sweep's healthy pairs)
-            _CLASS_MAPS.move_to_end(keys[j].tobytes())
+        kept = _kept(_CLASS_MAPS, keys[j].tobytes()) if CLASS_CACHE_SIZE else None
+        if kept is not None:  # the same class of an earlier model (a sweep's repeats)
             for dst, src in zip((pt, r, at0, c0, ate, ce, rin, ain), kept, strict=True):
                 dst[j] = src
             continue
@@ -542,11 +562,11 @@ def step_maps(
             rin[j, :, 2, :] = rb + 0.5 * rm + 1.5 * dm / h
             rin[j, :, 3, :] = db - 0.125 * h * rm - 0.25 * dm
         if CLASS_CACHE_SIZE:  # views: the maps are never written once built
-            _CLASS_MAPS[keys[j].tobytes()] = tuple(
-                a[j] for a in (pt, r, at0, c0, ate, ce, rin, ain)
+            _keep(
+                _CLASS_MAPS,
+                keys[j].tobytes(),
+                tuple(a[j] for a in (pt, r, at0, c0, ate, ce, rin, ain)),
             )
-            while len(_CLASS_MAPS) > CLASS_CACHE_SIZE:
-                _CLASS_MAPS.popitem(last=False)
     if varying:
         rin = np.ascontiguousarray(rin[:, :, :4, :])
     if model.rigid_mode is not None:
@@ -613,18 +633,16 @@ def period_maps(maps: StepMaps, schedule: Schedule) -> np.ndarray:
         maps.ste_vr.tobytes() + maps.ste_vi.tobytes() + np.float64(maps.omega).tobytes()
     ).digest()
     keys = [k.tobytes() + basis for k in maps.keys]
-    need = np.array([k not in _PERIOD_MAPS for k in keys], dtype=bool)
-    if len(keys) != maps.classes:  # maps made elsewhere, without digests
-        need[:] = True
+    if len(keys) != maps.classes or not CLASS_CACHE_SIZE:  # maps without digests
+        keys = [None] * maps.classes
+    kept = [None if k is None else _kept(_PERIOD_MAPS, k) for k in keys]
+    need = np.array([v is None for v in kept], dtype=bool)
     z = kn.period_maps(maps, schedule.phi0, schedule.dphi, float(maps.omega), need)
     for g, key in enumerate(keys):
-        if need[g]:
-            _PERIOD_MAPS[key] = z[g].copy()
-        else:
-            _PERIOD_MAPS.move_to_end(key)
-            z[g] = _PERIOD_MAPS[key]
-    while len(_PERIOD_MAPS) > CLASS_CACHE_SIZE:
-        _PERIOD_MAPS.popitem(last=False)
+        if kept[g] is not None:
+            z[g] = kept[g]
+        elif key is not None:
+            _keep(_PERIOD_MAPS, key, z[g].copy())
     return z
 
 
@@ -756,11 +774,16 @@ def run_kernel(
     """
     if args is None:
         args = kernel_args(model)
+    n = model.n
     if out is None:
-        out = np.zeros((1, 3 * model.n))
+        out = np.zeros((1, 3 * n))
         out_stop = 0
+    blocked = maps is not None and drive.omega.size == 0 and blocks is not None and store is None
+    if out.ndim != 2 or out.shape[1] not in ((n, 2 * n, 3 * n) if blocked else (2 * n, 3 * n)):
+        # the kernels write whole rows unchecked: [q] alone only side by side
+        raise GearvibError(f"internal: an output buffer of {out.shape} for {model.n} DOFs")
     status = 1
-    if maps is not None and drive.omega.size == 0 and blocks is not None and store is None:
+    if blocked:
         status, idx, t = kn.kernel_linear_blocked(
             maps, blocks, x, int(mc0), int(n_mesh), schedule.phi0, schedule.dphi, schedule.brk,
             model.omega, model.mesh.mesh_angle, float(t_out0), float(dt_out), out,

@@ -417,7 +417,9 @@ def simulate(
         :func:`gearvib.measure`), the other fields None. The accelerations are the same either
         way (to rounding); the lean record skips filtering the rest, and a linear model at
         constant speed then integrates its positions alone: a time-stepped case takes about
-        half the time (``benchmarks/bench_database.py``). The mesh deflection is still checked.
+        half the time (``benchmarks/bench_database.py``). The mesh deflection is still checked;
+        a time-stepped lean record has no ``periodicity_error`` (NaN: the states' ranges are
+        not recorded).
     **overrides
         Fields of :class:`DynamicParameters` (``friction=0``, ``backlash=1e-5`` ...).
 
