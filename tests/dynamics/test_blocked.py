@@ -99,6 +99,13 @@ def test_period_maps_are_the_steps_of_a_mesh_period(stepped):
             model, sched, two, mc, 1, maps=maps, blocks=z, out=np.zeros((1, 2 * model.n))
         )
         assert np.allclose(one, two, rtol=0, atol=1e-12 * np.max(np.abs(one)))
+    # a settling run (no output) of several mesh periods: the periods' maps alone
+    one = x.copy()
+    itg.run_kernel(model, sched, one, 3, 40, maps=maps)
+    two = x.copy()
+    itg.run_kernel(model, sched, two, 3, 40, maps=maps, blocks=z)
+    assert np.allclose(one, two, rtol=0, atol=1e-11 * np.max(np.abs(one)))
+    assert not np.array_equal(one, x)
 
 
 def test_no_mesh_period_and_a_wrong_buffer_are_safe(stepped):

@@ -1903,8 +1903,9 @@ def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh,
     outputs that fall in each step, as :func:`kernel_linear` does ([q, q'] or [q, q', q'']
     a row; or [q] alone, when ``out`` has n columns, which needs no accelerations). The result is
     :func:`kernel_linear`'s to rounding (the period's start states are one product away rather
-    than ``steps`` products). Returns (status, out_idx, time) as :func:`kernel_linear` does;
-    the runaway check is on the mesh periods' end states.
+    than ``steps`` products). Without outputs (``out_stop <= out_idx``: a settling run) the
+    start states are all there is to it. Returns (status, out_idx, time) as
+    :func:`kernel_linear` does; the runaway check is on the mesh periods' end states.
 
     The steps within a mesh period leave out :func:`kernel_linear`'s rigid-mode correction
     (their rounding moves the rigid-body coordinate by a few ulp over a mesh period); it is
@@ -1983,6 +1984,10 @@ def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh,
     # the basis over the points, a point a row (for e and e' of a chunk's mesh periods)
     vrt = np.ascontiguousarray(bvr.T)
     vit = np.ascontiguousarray(bvi.T)
+    if out_stop <= out_idx:  # no output: the mesh periods' ends are the whole answer
+        for j in range(n2):
+            x[j] = x0[n_mesh, j]
+        return 0, out_idx, (mc0 + n_mesh) * mesh / omega
     # the first output of each mesh period: after the last of the one before (the outputs up
     # to its last step's end, as kernel_linear assigns them)
     ends = np.empty(n_mesh + 1, np.int64)

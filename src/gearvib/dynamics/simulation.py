@@ -26,7 +26,7 @@ from ..geometry import GearPair
 from ..stiffness import MeshStiffness, mesh_stiffness
 from ..stiffness.faults import as_faults
 from . import _kernels as kn
-from . import recording
+from . import integrate, recording
 from .integrate import (
     DEFAULT_STEP_FACTOR,
     IntegrationError,
@@ -606,7 +606,12 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         replay = _replay_plan(model, fs, n_out, plan.exact, point=factor == 1)
     x = plan.x
     if plan.mc_start > plan.mc0:
-        run_kernel(model, sched, x, plan.mc0, plan.mc_start - plan.mc0, args=args, maps=maps)
+        # settling, with no output: a mesh period's map at a time (integrate.BLOCKED)
+        blocks = period_maps(maps, sched) if maps is not None and integrate.BLOCKED else None
+        run_kernel(
+            model, sched, x, plan.mc0, plan.mc_start - plan.mc0, args=args, maps=maps,
+            blocks=blocks,
+        )  # fmt: skip
     t_out0 = plan.mc_rec * t_mesh
     clock = None
     if profiles is not None:
