@@ -14,8 +14,10 @@ acceleration, 20 dB SNR):
   Target >= 100.
 * time-stepped: the same with ISO 1328 grade-6 errors on both gears (their hunting period,
   2.8 s, is longer than the record), as many cases, same baseline. Target >= 40.
-* scaling: the replayable cases on 1 and on 2 workers (target >= 1.8x), beside the speed-up of a
-  trivial GIL-free loop on 2 threads in the same run (what the shared machine lets through).
+* scaling: 1001 replayable cases on 1 and on 2 workers (target >= 1.8x; a run long enough that
+  the pool's start and its workers' cold first cases do not decide it), beside the ratio on the
+  first row's cases and the speed-up of a trivial GIL-free loop on 2 threads in the same run
+  (what the shared machine lets through).
 * the full sweep: ``--cases`` cases (default 5000) of crack depths 0.5-3 mm and pitting 5-30 %
   (Latin hypercube) and healthy cases, at 1200 / 1500 / 1800 rpm and 10 / 20 / 40 N m, with
   every indicator (TSA on the pinion's shaft), in at most 5 minutes on 2 cores; the driver's
@@ -155,10 +157,23 @@ def main() -> int:
             "pass": statistics.median(rates) >= target,
         }
     one = _db_rate(replay_spec, 1, args.repeats)
+    # the sustained scaling: a run long enough that the pool's start, its workers' cold first
+    # cases and the end (about 0.3 s together) do not decide the ratio; the short run's beside it
+    long_spec = _spec(
+        [{"type": "healthy"}, crack],
+        sampling={"method": "lhs", "samples": 100 if args.quick else 1000},
+        name="scaling",
+    )
+    long_1 = _db_rate(long_spec, 1, 1)[0]
+    long_2 = _db_rate(long_spec, 2, 1)[0]
     res["scaling"] = {
-        "rate_1": statistics.median(one),
-        "rate_2": res["replayable"]["rate"],
-        "ratio": res["replayable"]["rate"] / statistics.median(one),
+        "cases": len(long_spec),
+        "rate_1": long_1,
+        "rate_2": long_2,
+        "ratio": long_2 / long_1,
+        "short_rate_1": statistics.median(one),
+        "short_rate_2": res["replayable"]["rate"],
+        "short_ratio": res["replayable"]["rate"] / statistics.median(one),
         "target": 1.8,
     }
     res["scaling"]["pass"] = res["scaling"]["ratio"] >= 1.8
@@ -226,7 +241,12 @@ threads than on one in this run (2.0 on an idle machine).
 |---|---|---|---|---|---|
 | constant speed, healthy and pinion cracks (replayed from one stiffness period) | {r["cases"]} | {spread(r["rates"])} | {r["baseline_simulate_batch_rate"]:.1f} | {r["speedup_vs_baseline"]:.1f}x | {pf(r["pass"])} (>= 100) |
 | grade-6 errors on both gears (time-stepped: a 2.8 s hunting period) | {t["cases"]} | {spread(t["rates"])} | {t["baseline_simulate_batch_rate"]:.1f} | {t["speedup_vs_baseline"]:.1f}x | {pf(t["pass"])} (>= 40) |
-| 1 -> 2 workers, replayable cases | | {sc["rate_1"]:.1f} -> {sc["rate_2"]:.1f} | | {sc["ratio"]:.2f}x | {pf(sc["pass"])} (>= 1.8x) |
+| 1 -> 2 workers, replayable cases (one run each) | {sc["cases"]} | {sc["rate_1"]:.1f} -> {sc["rate_2"]:.1f} | | {sc["ratio"]:.2f}x | {pf(sc["pass"])} (>= 1.8x) |
+
+1 -> 2 workers on the first row's {r["cases"]} cases (a run of about 2 s, of which the pool's
+start, its workers' cold first cases and the end take about 0.3 s; one worker runs the cases in
+the driver's own process and pays none of it): {sc["short_rate_1"]:.1f} -> {sc["short_rate_2"]:.1f},
+{sc["short_ratio"]:.2f}x.
 
 The full sweep: {f["cases"]} cases (healthy, crack 0.5-3 mm and pitting 5-30 % by Latin hypercube,
 1200 / 1500 / 1800 rpm, 10 / 20 / 40 N m, 20 dB SNR) with every indicator (TSA on the pinion's
