@@ -1184,7 +1184,7 @@ def accel_map(a, t, zero, q, qd, force, acc, fmat):
 
 
 @nb.njit(cache=True, nogil=True)
-def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce):
+def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce, fmid, fend):
     """The affine maps of the RK4 steps of mesh period ``mcm`` of the linear model.
 
     Step i takes x = [q, q'] to ``x' = P x + r`` with ``pt[i] = P^T``; the accelerations at its
@@ -1199,7 +1199,9 @@ def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce):
     forcing's with ``F_p = -(k e + c_m e')``), g the mesh's generalised force per unit force
     (:meth:`~gearvib.dynamics.DynamicModel.mesh_force_vector`), and the accelerations from it
     as :func:`accel` does (the motor's rigid-mode correction included). Only the rows of the
-    accelerations are products; the rows of q' are copies.
+    accelerations are products; the rows of q' are copies. With ``fmid`` and ``fend`` of
+    ``steps`` rows (else of none), the state parts of Fm and Fb of each step go there too, for
+    :func:`step_inputs_kernel`.
     """
     n = a.minv.size
     n2 = 2 * n
@@ -1339,20 +1341,25 @@ def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce):
             for j in range(n2):
                 at0[i, j, c] = fs[0, n + c, j]
                 ate[i, j, c] = fs[2, n + c, j]
+        if fmid.shape[0] == ns:  # the middle's and the end's state parts, for step_inputs_kernel
+            for rr in range(n2):
+                for c in range(n2):
+                    fmid[i, rr, c] = fs[1, rr, c]
+                    fend[i, rr, c] = fs[2, rr, c]
 
 
 @nb.njit(cache=True, nogil=True)
-def step_inputs_kernel(a, mcm, phi0, dphi, brk, rin, ain):
+def step_inputs_kernel(a, mcm, phi0, dphi, brk, rin, ain, fmid, fend):
     """What a transmission error adds to each RK4 step of mesh period ``mcm`` of the linear model
     (``a`` without it): the step's constant ``r`` is linear in the forcing b0, bm, bb at its
     start, middle and end, ``r = h/6 [(I + h Am + h^2/2 Am^2 + h^3/4 Ab Am^2) b0 + (4 I + h Am
     + h^2/2 Ab Am + h Ab) bm + bb]`` (Am, Ab the state parts of the middle's and end's
     derivative matrices), and each b is ``e u + e' v`` with u, v the accelerations of a unit e
     and e' at rest. ``rin[i, j]`` for (e0, e0', em, em', eb, eb'); ``ain[i]`` the start's (u0,
-    v0) and the end's (ub, vb)."""
+    v0) and the end's (ub, vb). ``fmid``, ``fend``: the state parts of Am and Ab of each step
+    (:func:`step_maps_kernel` makes them)."""
     n = a.minv.size
     n2 = 2 * n
-    na = n2 + 1
     ns = phi0.size
     g = a.mesh
     zero = np.zeros(n)
@@ -1360,8 +1367,6 @@ def step_inputs_kernel(a, mcm, phi0, dphi, brk, rin, ain):
     qd = np.zeros(n)
     force = np.empty(n)
     acc = np.empty(n)
-    f_m = np.empty((na, na))
-    f_b = np.empty((na, na))
     b = np.empty(n2)
     t1 = np.empty(n2)
     t2 = np.empty(n2)
@@ -1371,10 +1376,8 @@ def step_inputs_kernel(a, mcm, phi0, dphi, brk, rin, ain):
         dp = dphi[i]
         h = dp / a.omega
         side = 1.0 if (i == 0 or brk[i - 1]) else -1.0
-        tm = mesh_eval(g, mcm, pa + 0.5 * dp, 0.0)
-        tb = mesh_eval(g, mcm, pa + dp, -1.0)
-        accel_map(a, (tm[0], tm[1], tm[2], tm[3], 0.0, 0.0), zero, q, qd, force, acc, f_m)
-        accel_map(a, (tb[0], tb[1], tb[2], tb[3], 0.0, 0.0), zero, q, qd, force, acc, f_b)
+        f_m = fmid[i]
+        f_b = fend[i]
         for pt_, ph, sd in ((0, pa, side), (1, pa + 0.5 * dp, 0.0), (2, pa + dp, -1.0)):
             t = mesh_eval(g, mcm, ph, sd)
             for kind in range(2):

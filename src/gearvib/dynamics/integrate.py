@@ -539,6 +539,9 @@ def step_maps(
     ce = np.empty((g, ns, n))
     rin = np.zeros((g, ns, 6 if varying else 0, 2 * n))
     ain = np.zeros((g, ns, 4 if varying else 0, n))
+    # the middle's and end's derivative matrices of a class's steps, for its inputs
+    fmid = np.empty((ns if varying else 0, 2 * n, 2 * n))
+    fend = np.empty_like(fmid)
     keys = _class_keys(args, schedule, first, varying) if CLASS_CACHE_SIZE else NO_KEYS
     for j, mcm in enumerate(first):
         kept = _kept(_CLASS_MAPS, keys[j].tobytes()) if CLASS_CACHE_SIZE else None
@@ -548,12 +551,13 @@ def step_maps(
             continue
         kn.step_maps_kernel(
             args, int(mcm), schedule.phi0, schedule.dphi, schedule.brk,
-            pt[j], r[j], at0[j], c0[j], ate[j], ce[j],
+            pt[j], r[j], at0[j], c0[j], ate[j], ce[j], fmid, fend,
         )  # fmt: skip
         if varying:
             kn.step_inputs_kernel(
-                args, int(mcm), schedule.phi0, schedule.dphi, schedule.brk, rin[j], ain[j]
-            )
+                args, int(mcm), schedule.phi0, schedule.dphi, schedule.brk, rin[j], ain[j],
+                fmid, fend,
+            )  # fmt: skip
             # the middle's (e, e') as the Hermite interpolant of the ends' (ste_middle)
             h = (schedule.dphi / float(args.omega))[:, None]
             r0, d0, rm, dm, rb, db = (rin[j, :, i, :].copy() for i in range(6))
