@@ -598,3 +598,14 @@ def test_a_crack_the_fe_model_cannot_mesh_is_one_line(cli, tmp_path):
     code, _, err = cli("stiffness", "--method", "fe", "--points-per-mesh", "8", "--no-plot",
                        "-f", "crack:depth=0.5mm,start=1", "-o", tmp_path)  # fmt: skip
     assert code == 2 and "crack.start" in _one_line(err)
+
+
+def test_what_a_simulation_records_is_checked_and_named():
+    """``outputs`` is checked before any work; a lean response names what it lacks."""
+    message = _error(lambda: gv.simulate(duration=0.05, outputs="everything"))
+    assert message.startswith("outputs = 'everything'") and "'all' or 'acceleration'" in message
+    assert "\n" not in message
+    lean = gv.simulate(duration=0.05, outputs="acceleration")
+    message = _error(lambda: lean.channel("mesh_force"))
+    assert message.startswith("channel = 'mesh_force'") and "outputs='all'" in message
+    assert "\n" not in message

@@ -1155,35 +1155,6 @@ def kernel(a, x, mc0, n_mesh, phi0, dphi, brk, t_out0, dt_out, out, out_idx, out
 
 
 @nb.njit(cache=True, nogil=True)
-def accel_map(a, t, zero, q, qd, force, acc, fmat):
-    """The augmented derivative matrix ``fmat`` ((2n+1) x (2n+1)) of the linear model at mesh
-    terms ``t``: d[q, q', 1]/dt = fmat [q, q', 1], from :func:`accel` on the unit states
-    without forcing and on the zero state with it."""
-    k, fa, fbp, fbg, e, ed = t
-    n = a.minv.size
-    n2 = 2 * n
-    for r in range(n2 + 1):
-        for c in range(n2 + 1):
-            fmat[r, c] = 0.0
-    for j in range(n):
-        fmat[j, n + j] = 1.0
-    for j in range(n2 + 1):
-        forced = j == n2
-        for c in range(n):
-            q[c] = 0.0
-            qd[c] = 0.0
-        if j < n:
-            q[j] = 1.0
-        elif j < n2:
-            qd[j - n] = 1.0
-        s0 = 1.0 if forced else 0.0
-        f = a.force if forced else zero
-        accel(a, f, q, qd, (k, fa, fbp, fbg, s0 * e, s0 * ed), force, acc)
-        for c in range(n):
-            fmat[n + c, j] = acc[c]
-
-
-@nb.njit(cache=True, nogil=True)
 def step_maps_kernel(a, mcm, phi0, dphi, brk, pt, r, at0, c0, ate, ce, fmid, fend):
     """The affine maps of the RK4 steps of mesh period ``mcm`` of the linear model.
 
@@ -1939,27 +1910,13 @@ def kernel_linear_blocked(maps, z, x, mc0, n_mesh, phi0, dphi, brk, omega, mesh,
     # the mesh periods' start states and coefficients
     x0 = np.empty((n_mesh + 1, n2))
     coef = np.zeros((n_mesh, 4 * nr))
-    if varying:  # ste_coefficients of all the mesh periods at once
-        w = maps.ste_order * maps.teeth
-        phase = np.empty((n_mesh, samp.size), np.complex128)
+    if varying:  # each mesh period's ste_coefficients, [br; bi; dr; di] a row
         for im in range(n_mesh):
-            phi = (mc0 + im) * mesh
-            for jt in range(samp.size):
-                arg = w[jt] * phi + maps.ste_phase[jt]
-                phase[im, jt] = complex(samp[jt] * math.cos(arg), samp[jt] * math.sin(arg))
-        bm = maps.ste_b
-        for im in range(n_mesh):
-            for q in range(nr):
-                cb = 0j
-                cd = 0j
-                for jt in range(samp.size):
-                    t = phase[im, jt] * bm[jt, q]
-                    cb += t
-                    cd += t * (1j * w[jt])
-                coef[im, q] = cb.real
-                coef[im, nr + q] = cb.imag
-                coef[im, 2 * nr + q] = cd.real
-                coef[im, 3 * nr + q] = cd.imag
+            c = coef[im]
+            ste_coefficients(
+                samp, maps.ste_order, maps.ste_phase, maps.teeth, maps.ste_b, (mc0 + im) * mesh,
+                c[:nr], c[nr : 2 * nr], c[2 * nr : 3 * nr], c[3 * nr :],
+            )  # fmt: skip
     for j in range(n2):
         x0[0, j] = x[j]
     for im in range(n_mesh):

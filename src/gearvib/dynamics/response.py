@@ -24,6 +24,8 @@ _RESPONSE_UNITS = {
     "mesh_stiffness": "N/m",
     "contact_loss": "",
 }
+#: The mesh signals' fields (None when simulated with ``outputs="acceleration"``).
+MESH_SIGNALS = tuple(_RESPONSE_UNITS)
 _KIND = {"disp": ("displacement", ""), "vel": ("velocity", "/s"), "acc": ("acceleration", "/s^2")}
 
 

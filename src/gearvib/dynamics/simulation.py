@@ -44,7 +44,7 @@ from .mesh import extended_contact_force
 from .model import DynamicModel, build_model
 from .operating import Clock, Profile, as_profile
 from .parameters import DynamicParameters, StaticTransmissionError, read_supports
-from .response import Response
+from .response import MESH_SIGNALS, Response
 from .steady import START_CHOICES, _without_rigid, plan_start
 
 __all__ = [
@@ -627,6 +627,10 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
     marks = (plan.mc_rec, plan.mc_rec + nocc)
     time_ = np.arange(n_out) * (1.0 / fs)
     lean = opt.outputs == "acceleration"
+    angle = speed = None  # the nominal angle and speed, when they vary
+    if clock is not None:
+        angle, speed = clock.angle(time_ + t_out0)
+        angle = angle - plan.mc_rec * mesh.mesh_angle
     if replay is not None:
         rec, periodicity = _record_replayed(
             model, sched, x, args, plan, t_out0, opt, marks, maps, replay
@@ -641,7 +645,7 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         if lean:  # the accelerations alone; the mesh deflection checked over the samples
             y = rec[:, :n] @ model.loa_vector
             _check_deflection(model, time_[:m], _deflection_bound(model, y), t_out0)
-            signals = dict.fromkeys(_MESH_SIGNALS)
+            signals = dict.fromkeys(MESH_SIGNALS)
             q = qd = None
             qdd = _repeat(rec[:, 2 * n :], replay, n_out)
         else:
@@ -652,7 +656,6 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
             signals = {k: _repeat(v, replay, n_out) for k, v in signals.items()}
             out = _repeat(rec, replay, n_out)
             q, qd, qdd = out[:, :n], out[:, n : 2 * n], out[:, 2 * n :]
-        angle = None
     elif lean and factor > 1:
         # the accelerations and the mesh deflection alone (the deflection for its check)
         out, states = recording.record(
@@ -665,11 +668,7 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
         qdd = out[:, :n]
         _check_deflection(model, time_, _deflection_bound(model, out[:, n]), t_out0)
         periodicity = math.nan  # the states' ranges are not recorded
-        angle = speed = None
-        if clock is not None:
-            angle, speed = clock.angle(time_ + t_out0)
-            angle = angle - plan.mc_rec * mesh.mesh_angle
-        signals = dict.fromkeys(_MESH_SIGNALS)
+        signals = dict.fromkeys(MESH_SIGNALS)
     else:
         out, states = recording.record(
             model, sched, x, args, plan.mc_start, t_out0, n_out, fs, factor, marks, maps=maps,
@@ -684,10 +683,6 @@ def _simulate(model: DynamicModel, opt: RunOptions, t_wall: float, profiles=None
             )
         else:
             periodicity = math.nan  # no period to compare with
-        angle = speed = None
-        if clock is not None:
-            angle, speed = clock.angle(time_ + t_out0)
-            angle = angle - plan.mc_rec * mesh.mesh_angle
         signals = _mesh_signals(
             model, time_, q, qd, qdd, t_out0, opt.antialias, angle, speed,
             plan.mc_rec * mesh.mesh_angle,
@@ -1036,10 +1031,6 @@ def faults_json(faults) -> str:
 #: touch beyond their windows at the tip corners (:data:`.mesh.EXTENSION` of a base pitch), and
 #: past this deflection the pairs would touch further out than that.
 DEFLECTION_LIMIT = 0.05
-
-
-#: The mesh signals of a :class:`Response` (None when ``outputs="acceleration"``).
-_MESH_SIGNALS = ("mesh_force", "dte", "mesh_deflection", "mesh_stiffness", "contact_loss")
 
 
 def _deflection_bound(model: DynamicModel, y: np.ndarray) -> np.ndarray:
