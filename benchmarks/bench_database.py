@@ -1,6 +1,6 @@
 """Benchmark: fault databases (issue 15's performance targets).
 
-    python benchmarks/bench_database.py [--cases 5000] [--quick]
+    python benchmarks/bench_database.py [--cases 5000] [--repeats 3] [--pairs 5] [--quick]
 
 Measured in one run, on the reference pair, cases of 1 s at 51.2 kHz (the pinion bearing's y
 acceleration, 20 dB SNR):
@@ -14,10 +14,11 @@ acceleration, 20 dB SNR):
   Target >= 100.
 * time-stepped: the same with ISO 1328 grade-6 errors on both gears (their hunting period,
   2.8 s, is longer than the record), as many cases, same baseline. Target >= 40.
-* scaling: 1001 replayable cases on 1 and on 2 workers (target >= 1.8x; a run long enough that
-  the pool's start and its workers' cold first cases do not decide it), beside the ratio on the
-  first row's cases and the speed-up of a trivial GIL-free loop on 2 threads in the same run
-  (what the shared machine lets through).
+* scaling: 1001 replayable cases on 1 and on 2 workers, ``--pairs`` pairs of runs (default 5)
+  one after the other, the median pair's ratio (target >= 1.8x; a run long enough that the pool's start
+  and its workers' cold first cases do not decide it), beside the ratio on the first row's cases
+  and the speed-up of a trivial GIL-free loop on 2 threads after each pair (what the shared
+  machine lets through).
 * the full sweep: ``--cases`` cases (default 5000) of crack depths 0.5-3 mm and pitting 5-30 %
   (Latin hypercube) and healthy cases, at 1200 / 1500 / 1800 rpm and 10 / 20 / 40 N m, with
   every indicator (TSA on the pinion's shaft), in at most 5 minutes on 2 cores; the driver's
@@ -119,6 +120,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--cases", type=int, default=5000)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--pairs", type=int, default=5, help="pairs of runs for the scaling row")
     ap.add_argument("--quick", action="store_true", help="fewer cases (a trial, not a record)")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
@@ -164,13 +166,23 @@ def main() -> int:
         sampling={"method": "lhs", "samples": 100 if args.quick else 1000},
         name="scaling",
     )
-    long_1 = _db_rate(long_spec, 1, 1)[0]
-    long_2 = _db_rate(long_spec, 2, 1)[0]
+    # pairs of runs, 1 worker then 2, one after the other: the machine's load moves less within
+    # a pair than over the whole benchmark; the median pair decides, the spread beside it
+    pairs = []
+    for _ in range(2 if args.quick else args.pairs):
+        r1 = _db_rate(long_spec, 1, 1)[0]
+        r2 = _db_rate(long_spec, 2, 1)[0]
+        pairs.append({"rate_1": r1, "rate_2": r2, "ratio": r2 / r1,
+                      "trivial_loop": machine_parallelism(WORKERS)})  # fmt: skip
+    ratios = [q["ratio"] for q in pairs]
+    mid = pairs[ratios.index(statistics.median_low(ratios))]
     res["scaling"] = {
         "cases": len(long_spec),
-        "rate_1": long_1,
-        "rate_2": long_2,
-        "ratio": long_2 / long_1,
+        "pairs": pairs,
+        "rate_1": mid["rate_1"],
+        "rate_2": mid["rate_2"],
+        "ratio": statistics.median(ratios),
+        "ratios": ratios,
         "short_rate_1": statistics.median(one),
         "short_rate_2": res["replayable"]["rate"],
         "short_ratio": res["replayable"]["rate"] / statistics.median(one),
@@ -227,6 +239,14 @@ def main() -> int:
     def pf(x):
         return "PASS" if x else "FAIL"
 
+    rs = sc["ratios"]
+    ratios_text = f"{sc['ratio']:.2f}x ({min(rs):.2f} .. {max(rs):.2f})"
+    pairs_text = "; ".join(
+        f"{q['rate_1']:.1f} -> {q['rate_2']:.1f} = {q['ratio']:.2f}x "
+        f"(loop {q['trivial_loop']:.2f}x)"
+        for q in sc["pairs"]
+    )
+
     md = f"""## Fault databases (`python benchmarks/bench_database.py`)
 
 Issue 15's targets, on {WORKERS} cores, cases of 1 s at 51.2 kHz of the reference pair (median
@@ -241,7 +261,10 @@ threads than on one in this run (2.0 on an idle machine).
 |---|---|---|---|---|---|
 | constant speed, healthy and pinion cracks (replayed from one stiffness period) | {r["cases"]} | {spread(r["rates"])} | {r["baseline_simulate_batch_rate"]:.1f} | {r["speedup_vs_baseline"]:.1f}x | {pf(r["pass"])} (>= 100) |
 | grade-6 errors on both gears (time-stepped: a 2.8 s hunting period) | {t["cases"]} | {spread(t["rates"])} | {t["baseline_simulate_batch_rate"]:.1f} | {t["speedup_vs_baseline"]:.1f}x | {pf(t["pass"])} (>= 40) |
-| 1 -> 2 workers, replayable cases (one run each) | {sc["cases"]} | {sc["rate_1"]:.1f} -> {sc["rate_2"]:.1f} | | {sc["ratio"]:.2f}x | {pf(sc["pass"])} (>= 1.8x) |
+| 1 -> 2 workers, replayable cases (median of {len(sc["ratios"])} pairs of runs) | {sc["cases"]} | {sc["rate_1"]:.1f} -> {sc["rate_2"]:.1f} | | {ratios_text} | {pf(sc["pass"])} (>= 1.8x) |
+
+The pairs of runs, 1 worker then 2 (each pair with the trivial loop's speed-up measured just
+after it): {pairs_text}.
 
 1 -> 2 workers on the first row's {r["cases"]} cases (a run of about 2 s, of which the pool's
 start, its workers' cold first cases and the end take about 0.3 s; one worker runs the cases in

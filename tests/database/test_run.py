@@ -201,11 +201,55 @@ def test_a_case_that_kills_its_process_is_recorded_and_the_run_goes_on(
     out = tmp_path / "deadly"
     summary = gdb.run(small_spec, out, workers=2)
     assert summary["failed"] == 1 and summary["ran"] == 4
+    _only_this_case_died(out, small_db, 1)
+
+
+def _only_this_case_died(out, ref, case: int) -> None:
+    """Case ``case`` of ``out`` is committed as WorkerDied; the others equal ``ref``'s."""
     df = store._table(out)
-    assert list(df.loc[df["status"] != "ok", "case"]) == [1]
-    assert df.loc[df["case"] == 1, "error"].iloc[0].startswith("WorkerDied")
-    ok, ref = gdb.open(out), gdb.open(small_db)
-    np.testing.assert_array_equal(ok["signals"].values, ref["signals"].values[ok["case"].values])
+    assert list(df.loc[df["status"] != "ok", "case"]) == [case]
+    assert df.loc[df["case"] == case, "error"].iloc[0].startswith("WorkerDied")
+    ok, good = gdb.open(out), gdb.open(ref)
+    np.testing.assert_array_equal(ok["signals"].values, good["signals"].values[ok["case"].values])
+
+
+def test_a_task_of_several_cases_whose_process_dies_keeps_those_it_committed(
+    small_tables, tmp_path, monkeypatch
+):
+    """A pool task runs several cases; when one kills its process, the cases the task had
+    committed are kept (not run again), the rest of the task runs again one case at a time,
+    and every case is reported once."""
+    from gearvib.database import runner as run_module
+
+    small_tables["sampling"] = {"repeats": 4}
+    spec = gdb.parse_spec(small_tables, source="small")
+    assert len(spec) == 16
+    ref = tmp_path / "ref"
+    gdb.run(spec, ref, workers=1)
+    real = run_module._simulate_case
+    ran = []
+    log = tmp_path / "started.txt"  # each case a worker starts, from every process
+
+    def deadly(spec_, spec_json, case):
+        with open(log, "a") as f:
+            f.write(f"{case.index}\n")
+        if case.index == 5:
+            os._exit(3)
+        return real(spec_, spec_json, case)
+
+    # the first four tasks (two per worker) take a case each, the next three consecutive cases
+    # (12 left for 2 workers): 4..6 is one task, whose process commits case 4 and dies in case 5
+    monkeypatch.setattr(run_module, "TASK_SECONDS", 1e9)
+    monkeypatch.setattr(run_module, "MAX_CASES_PER_TASK", 3)
+    monkeypatch.setattr(run_module, "_simulate_case", deadly)
+    out = tmp_path / "deadly"
+    summary = gdb.run(spec, out, workers=2, progress=lambda r: ran.append(r["labels"]["case"]))
+    assert sorted(ran) == list(range(16))  # each case reported exactly once
+    started = [int(v) for v in log.read_text().split()]
+    assert started.count(4) == 1  # committed before its task's process died: not run again
+    assert started.count(5) == 2  # in its task, then alone
+    assert summary["ran"] == 16 and summary["failed"] == 1
+    _only_this_case_died(out, ref, 5)
 
 
 def test_gear_faults_missing_teeth_lhs_and_a_tacho(tmp_path):

@@ -30,7 +30,7 @@ from ..errors import ParameterError, check_integer
 from .spec import DatabaseSpec, _simulation_overrides, parse_spec
 from .store import committed, create_store, write_case
 
-__all__ = ["run_database", "run_case", "RunSummary", "case_indicators"]
+__all__ = ["run_database", "run_case", "run_cases", "RunSummary", "case_indicators"]
 
 
 @functools.lru_cache(maxsize=4)
@@ -424,38 +424,88 @@ def _lost(spec_json: str, index: int, out: str, why: str) -> dict:
     return record
 
 
+#: How long a pool task should last [s]: a task runs consecutive cases, as many as take about
+#: this long by the cases finished so far (the driver then handles a task, not a case, per
+#: ~0.1 s, and its own work competes less with the workers on the cores), at most
+#: :data:`MAX_CASES_PER_TASK`; the first tasks run one case each.
+TASK_SECONDS = 0.1
+MAX_CASES_PER_TASK = 16
+
+
+def run_cases(spec_json: str, indices: list[int], out: str) -> list[dict]:
+    """Run and commit the cases ``indices`` one after the other (a pool's task); each is
+    committed as it finishes, so a task that is stopped loses only the case it was running.
+
+    Returns
+    -------
+    list of dict
+        Their records (:func:`run_case`).
+    """
+    return [run_case(spec_json, i, out) for i in indices]
+
+
+def _read_record(out: str, index: int) -> dict | None:
+    """Case ``index``'s committed record, or None when it has none."""
+    try:
+        return json.loads((Path(out) / "cases" / f"{index:06d}.json").read_text())
+    except (OSError, ValueError):
+        return None
+
+
 def _run_local(spec_json, todo, out, finished, workers) -> None:
-    """The cases on a pool of processes, a bounded window of them submitted at a time (the
-    driver's memory stays flat). A case whose process dies (out of memory, a crash) breaks the
-    pool: the cases it held are run again, one at a time, on a new pool, and the one that breaks
-    it alone is committed as failed."""
+    """The cases on a pool of processes, a bounded window of tasks (each a few consecutive
+    cases, :data:`TASK_SECONDS`) submitted at a time (the driver's memory stays flat). A case
+    whose process dies (out of memory, a crash) breaks the pool: the cases its tasks held that
+    were committed are taken from the folder, the others are run again, one at a time, on a new
+    pool, and the one that breaks it alone is committed as failed."""
     from collections import deque
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
     queue = deque(todo)
     suspects: set[int] = set()
+    took: list[float] = []  # the finished cases' wall times (the last ones)
     while queue:
         pool = _pool(workers)
         running: dict = {}
         try:
             while queue or running:
-                alone = any(i in suspects for i in running.values())
-                while queue and not alone and len(running) < 4 * workers:
+                alone = any(i in suspects for task in running.values() for i in task)
+                per = 1
+                if took:  # and fewer as the queue drains, so that the workers end together
+                    per = TASK_SECONDS / np.median(took)
+                    per = int(min(MAX_CASES_PER_TASK, per, len(queue) / (2 * workers)))
+                    per = max(per, 1)
+                while queue and not alone and len(running) < 2 * workers:
                     if queue[0] in suspects:
                         if running:
                             break  # a suspect runs alone, once the others are done
                         alone = True
-                    i = queue.popleft()
-                    running[pool.submit(run_case, spec_json, i, out)] = i
+                        task = [queue.popleft()]
+                    else:
+                        task = []
+                        while queue and len(task) < per and queue[0] not in suspects:
+                            task.append(queue.popleft())
+                    running[pool.submit(run_cases, spec_json, task, out)] = task
                 done, _ = wait(running, return_when=FIRST_COMPLETED)
                 for f in done:
-                    record = f.result()  # a dead worker raises here, the case still held
+                    records = f.result()  # a dead worker raises here, the cases still held
                     running.pop(f)
-                    finished(record)
+                    for record in records:
+                        if math.isfinite(record.get("wall_time", math.nan)):
+                            took.append(record["wall_time"])
+                        finished(record)
+                    del took[:-32]
         except BrokenProcessPool:
             pool.shutdown(wait=False, cancel_futures=True)
-            held = sorted(running.values())
+            held = []
+            for i in sorted(i for task in running.values() for i in task):
+                record = _read_record(out, i)
+                if record is not None:  # committed before the pool broke
+                    record.pop("traceback", None)
+                    finished(record)
+                else:
+                    held.append(i)
             if len(held) == 1 and held[0] in suspects:
                 finished(_lost(spec_json, held[0], out, "WorkerDied: its process ended (out "
                                                        "of memory, or a crash)"))  # fmt: skip
@@ -464,8 +514,8 @@ def _run_local(spec_json, todo, out, finished, workers) -> None:
                 queue.extendleft(reversed(held))
             continue
         except BaseException:
-            # stopped (Ctrl-C) or failed: the cases not started are dropped, those running
-            # finish (or stop with the same Ctrl-C); those committed stay
+            # stopped (Ctrl-C) or failed: the tasks not started are dropped, those running
+            # finish (or stop with the same Ctrl-C); the cases committed stay
             pool.shutdown(wait=True, cancel_futures=True)
             raise
         pool.shutdown(wait=True)
