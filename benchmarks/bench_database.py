@@ -106,13 +106,19 @@ def _batch_rate(spec, workers: int) -> float:
     return len(cases) / wall
 
 
-def _db_rate(spec, workers: int, repeats: int) -> list[float]:
+def _db_rate(spec, workers: int, repeats: int, cpu: list | None = None) -> list[float]:
+    """The database's rates of ``repeats`` runs; each run's mean CPU time of a case [s] appended
+    to ``cpu``."""
     rates = []
     for _ in range(repeats):
+        times = []
         with tempfile.TemporaryDirectory() as d:
-            s = gdb.run(spec, Path(d) / "db", workers=workers)
+            s = gdb.run(spec, Path(d) / "db", workers=workers,
+                        progress=lambda r, t=times: t.append(r["cpu_time"]))  # fmt: skip
             assert s["failed"] == 0, s
             rates.append(s["rate"])
+        if cpu is not None:
+            cpu.append(statistics.fmean(times))
     return rates
 
 
@@ -170,9 +176,14 @@ def main() -> int:
     # a pair than over the whole benchmark; the median pair decides, the spread beside it
     pairs = []
     for _ in range(2 if args.quick else args.pairs):
-        r1 = _db_rate(long_spec, 1, 1)[0]
-        r2 = _db_rate(long_spec, 2, 1)[0]
+        cpu: list[float] = []
+        r1 = _db_rate(long_spec, 1, 1, cpu)[0]
+        r2 = _db_rate(long_spec, 2, 1, cpu)[0]
+        # the cases' own CPU time moves with the machine (a busy host slows a core); the ratio
+        # scaled by its change is what the run's overheads leave of the second worker
         pairs.append({"rate_1": r1, "rate_2": r2, "ratio": r2 / r1,
+                      "case_cpu_ms_1": 1e3 * cpu[0], "case_cpu_ms_2": 1e3 * cpu[1],
+                      "ratio_at_equal_case_cpu": r2 / r1 * cpu[1] / cpu[0],
                       "trivial_loop": machine_parallelism(WORKERS)})  # fmt: skip
     ratios = [q["ratio"] for q in pairs]
     mid = pairs[ratios.index(statistics.median_low(ratios))]
@@ -241,9 +252,10 @@ def main() -> int:
 
     rs = sc["ratios"]
     ratios_text = f"{sc['ratio']:.2f}x ({min(rs):.2f} .. {max(rs):.2f})"
-    pairs_text = "; ".join(
-        f"{q['rate_1']:.1f} -> {q['rate_2']:.1f} = {q['ratio']:.2f}x "
-        f"(loop {q['trivial_loop']:.2f}x)"
+    pairs_text = "\n".join(
+        f"| {q['rate_1']:.1f} -> {q['rate_2']:.1f} | {q['ratio']:.2f}x | "
+        f"{q['case_cpu_ms_1']:.1f} -> {q['case_cpu_ms_2']:.1f} | "
+        f"{q['ratio_at_equal_case_cpu']:.2f}x | {q['trivial_loop']:.2f}x |"
         for q in sc["pairs"]
     )
 
@@ -263,8 +275,14 @@ threads than on one in this run (2.0 on an idle machine).
 | grade-6 errors on both gears (time-stepped: a 2.8 s hunting period) | {t["cases"]} | {spread(t["rates"])} | {t["baseline_simulate_batch_rate"]:.1f} | {t["speedup_vs_baseline"]:.1f}x | {pf(t["pass"])} (>= 40) |
 | 1 -> 2 workers, replayable cases (median of {len(sc["ratios"])} pairs of runs) | {sc["cases"]} | {sc["rate_1"]:.1f} -> {sc["rate_2"]:.1f} | | {ratios_text} | {pf(sc["pass"])} (>= 1.8x) |
 
-The pairs of runs, 1 worker then 2 (each pair with the trivial loop's speed-up measured just
-after it): {pairs_text}.
+The pairs of runs, 1 worker then 2. A case's CPU time (its thread's, without the commit) moves
+with the shared machine's load; the ratio scaled by its change is what the run's own overheads
+(the pool, the driver, the commits) leave of the second worker. The trivial loop was measured
+just after each pair.
+
+| rate, 1 -> 2 workers | ratio | a case's CPU time [ms] | ratio at equal case CPU time | trivial loop |
+|---|---|---|---|---|
+{pairs_text}
 
 1 -> 2 workers on the first row's {r["cases"]} cases (a run of about 2 s, of which the pool's
 start, its workers' cold first cases and the end take about 0.3 s; one worker runs the cases in

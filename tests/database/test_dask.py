@@ -28,6 +28,6 @@ def test_a_dask_run_gives_the_local_dataset(small_db, small_spec, tmp_path):
         assert pids and os.getpid() not in pids
     local, remote = gdb.open(small_db), gdb.open(out)
     np.testing.assert_array_equal(local["signals"].values, remote["signals"].values)
-    a = store._table(small_db).drop(columns=["wall_time", "pid"])
-    b = store._table(out).drop(columns=["wall_time", "pid"])
+    a = store._table(small_db).drop(columns=["wall_time", "cpu_time", "pid"])
+    b = store._table(out).drop(columns=["wall_time", "cpu_time", "pid"])
     assert a.equals(b)

@@ -26,7 +26,9 @@ def _arrays(folder):
 
 def _indicators(folder):
     df = store._table(Path(folder))
-    return df.drop(columns=["wall_time", "pid"]).sort_values("case").reset_index(drop=True)
+    return (
+        df.drop(columns=["wall_time", "cpu_time", "pid"]).sort_values("case").reset_index(drop=True)
+    )
 
 
 def test_a_case_is_simulated_measured_and_labelled(small_db, small_spec):
@@ -47,6 +49,8 @@ def test_a_case_is_simulated_measured_and_labelled(small_db, small_spec):
     # the indicators are in the table and as coordinates
     df = store._table(Path(small_db))
     assert (df["status"] == "ok").all()
+    # each case's time: its thread's CPU time within its wall time (the commit is in neither)
+    assert (df["cpu_time"] > 0).all() and (df["cpu_time"] <= df["wall_time"] + 2e-3).all()
     assert df["acc_pinion_y.raw_rms"].to_numpy() == pytest.approx(
         np.sqrt(np.mean(x[:, 0].astype(float) ** 2, axis=1)), rel=1e-5
     )

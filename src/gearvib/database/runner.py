@@ -202,9 +202,10 @@ def run_case(spec_json: str, index: int, out: str) -> dict:
     Returns
     -------
     dict
-        The case's record (labels, indicators, status, error, wall time); no signals.
+        The case's record (labels, indicators, status, error, ``wall_time`` and ``cpu_time``
+        [s], the worker's ``pid``); no signals.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     spec = _spec(spec_json)
     case = spec.cases()[index]
     record = {"labels": case.labels, "status": "ok", "error": "", "indicators": {}}
@@ -224,6 +225,7 @@ def run_case(spec_json: str, index: int, out: str) -> dict:
         record["error"] = f"{type(exc).__name__}: {line}"
         record["traceback"] = traceback.format_exc(limit=6)
     record["wall_time"] = time.perf_counter() - t0
+    record["cpu_time"] = time.thread_time() - c0  # below wall_time when the core was taken
     record["pid"] = os.getpid()
     write_case(out, index, signals, record)
     record.pop("traceback", None)
@@ -419,7 +421,7 @@ def _lost(spec_json: str, index: int, out: str, why: str) -> dict:
     """Commit case ``index`` as failed from the driver (its process died, or its task)."""
     case = _spec(spec_json).cases()[index]
     record = {"labels": case.labels, "status": "failed", "error": why, "indicators": {},
-              "wall_time": math.nan, "pid": 0}  # fmt: skip
+              "wall_time": math.nan, "cpu_time": math.nan, "pid": 0}  # fmt: skip
     write_case(out, index, None, record)
     return record
 

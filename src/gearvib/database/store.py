@@ -268,6 +268,7 @@ def _flatten(record: dict) -> dict:
     row["status"] = record.get("status", "ok")
     row["error"] = record.get("error", "")
     row["wall_time"] = record.get("wall_time", math.nan)
+    row["cpu_time"] = record.get("cpu_time", math.nan)
     row["pid"] = int(record.get("pid", 0))
     for k, v in record.get("indicators", {}).items():
         row[k] = math.nan if v is None else float(v)
