@@ -196,6 +196,29 @@ def test_a_lean_response_names_what_it_has(stepped):
     assert _close(a, b, 1e-12)
 
 
+def test_a_lean_responses_methods_default_to_the_sensor(stepped):
+    """Without ``dte`` recorded, summary / spectrum / to_signal / plot take the sensor's channel
+    unless given one; a full response keeps ``dte``."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lean = simulate(**dict(stepped, duration=0.05), outputs="acceleration")
+        full = simulate(**dict(stepped, duration=0.05))
+    assert lean.default_channel == "sensor" and full.default_channel == "dte"
+    assert lean.summary() == lean.summary("sensor")
+    assert lean.summary()["channel"] == lean.sensor
+    assert full.summary()["channel"] == "dte"
+    f, a = lean.spectrum()
+    assert np.array_equal(a, lean.spectrum("sensor")[1])
+    assert lean.dominant_frequencies() == lean.dominant_frequencies("sensor")
+    sig = lean.to_signal()
+    assert sig.channels == (lean.sensor,)
+    assert np.array_equal(sig.data[:, 0], lean.channel("sensor"))
+    assert full.to_signal().channels == ("dte", "mesh_force", full.sensor)
+    pytest.importorskip("matplotlib")
+    fig = lean.plot()
+    assert lean.sensor in fig.axes[0].get_ylabel()
+
+
 def test_the_lean_record_still_checks_the_mesh_deflection():
     """A load far beyond the contact windows fails with the same error either way."""
     messages = []

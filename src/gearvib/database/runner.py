@@ -438,6 +438,15 @@ def run_cases(spec_json: str, indices: list[int], out: str) -> list[dict]:
     """Run and commit the cases ``indices`` one after the other (a pool's task); each is
     committed as it finishes, so a task that is stopped loses only the case it was running.
 
+    Parameters
+    ----------
+    spec_json : str
+        The spec (:meth:`DatabaseSpec.to_json`).
+    indices : list of int
+        The cases, in the order they run.
+    out : str
+        The database folder.
+
     Returns
     -------
     list of dict

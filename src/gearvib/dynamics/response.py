@@ -108,6 +108,15 @@ class Response:
         """The channel a casing accelerometer measures: ``acc_y_h`` with a housing, else ``acc_y_p``."""
         return "acc_y_h" if "y_h" in self.dofs else "acc_y_p"
 
+    @property
+    def default_channel(self) -> str:
+        """The channel that :meth:`summary`, :meth:`spectrum` and :meth:`plot` take unless
+        given one: ``dte``, or ``sensor`` when only the accelerations were recorded."""
+        return "dte" if self.dte is not None else "sensor"
+
+    def _default(self, channel: str | None) -> str:
+        return self.default_channel if channel is None else channel
+
     def channel_names(self) -> list[str]:
         """Names accepted by :meth:`channel` (those recorded)."""
         rec = self.recorded
@@ -180,14 +189,15 @@ class Response:
         base = "rad" if dof.startswith("theta") else "m"
         return base + _KIND[kind][1]
 
-    def spectrum(self, channel: str = "dte", *, window: str = "hann"):
+    def spectrum(self, channel: str | None = None, *, window: str = "hann"):
         """Single-sided peak-amplitude spectrum of a channel.
 
         Parameters
         ----------
-        channel : str
+        channel : str, optional
             A name of :meth:`channel_names` (``dte``, ``mesh_force``, ``acc_y_p``,
-            ``vel_theta_g`` ...) or ``sensor``.
+            ``vel_theta_g`` ...) or ``sensor``; by default ``dte``, or ``sensor`` when only
+            the accelerations were recorded.
         window : str
             FFT window (a :func:`scipy.signal.get_window` name).
 
@@ -198,16 +208,18 @@ class Response:
         """
         from ..signal.spectrum import amplitude_spectrum
 
+        channel = self._default(channel)
         return amplitude_spectrum(self.channel(channel).astype(float), self.fs, window=window)
 
-    def dominant_frequencies(self, channel: str = "dte", count: int = 5) -> list[float]:
+    def dominant_frequencies(self, channel: str | None = None, count: int = 5) -> list[float]:
         """The strongest spectral peaks (local maxima of :meth:`spectrum`), strongest first.
 
         Parameters
         ----------
-        channel : str
+        channel : str, optional
             A name of :meth:`channel_names` (``dte``, ``mesh_force``, ``acc_y_p``,
-            ``vel_theta_g`` ...) or ``sensor``.
+            ``vel_theta_g`` ...) or ``sensor``; by default ``dte``, or ``sensor`` when only
+            the accelerations were recorded.
         count : int
             How many peaks.
 
@@ -223,14 +235,15 @@ class Response:
         idx = idx[np.argsort(a[idx])[::-1][:count]]
         return [float(f[i]) for i in idx]
 
-    def summary(self, channel: str = "dte") -> dict[str, Any]:
+    def summary(self, channel: str | None = None) -> dict[str, Any]:
         """RMS, peak, peak-to-peak, kurtosis and dominant frequencies of a channel (and the run).
 
         Parameters
         ----------
-        channel : str
+        channel : str, optional
             A name of :meth:`channel_names` (``dte``, ``mesh_force``, ``acc_y_p``,
-            ``vel_theta_g`` ...) or ``sensor``.
+            ``vel_theta_g`` ...) or ``sensor``; by default ``dte``, or ``sensor`` when only
+            the accelerations were recorded.
 
         Returns
         -------
@@ -243,6 +256,7 @@ class Response:
         """
         from ..signal.indicators import kurtosis
 
+        channel = self._default(channel)
         x = self.channel(channel).astype(float)
         xc = x - x.mean()
         unit = self.unit(channel)
@@ -296,14 +310,18 @@ class Response:
             ),
         }
 
-    def to_signal(self, names: Sequence[str] = ("dte", "mesh_force", "sensor")) -> Signal:
+    def to_signal(self, names: Sequence[str] | None = None) -> Signal:
         """A :class:`~gearvib.io.Signal` of some channels, for :mod:`gearvib.signal`.
 
         Parameters
         ----------
-        names : sequence of str
-            Channel names (:meth:`channel_names`, or ``sensor``).
+        names : sequence of str, optional
+            Channel names (:meth:`channel_names`, or ``sensor``); by default ``dte``,
+            ``mesh_force`` and ``sensor``, or ``sensor`` alone when only the accelerations were
+            recorded.
         """
+        if names is None:
+            names = ["dte", "mesh_force", "sensor"] if self.dte is not None else ["sensor"]
         names = list(names)
         data = np.column_stack([self.channel(n).astype(float) for n in names])
         chans = tuple(self.sensor if n == "sensor" else n for n in names)
@@ -355,13 +373,14 @@ class Response:
         cols = {n: self.channel(n) for n in self.channel_names()}
         return pd.DataFrame(cols, index=pd.Index(self.time, name="time"))
 
-    def plot(self, channel: str = "dte", **kwargs: Any) -> Any:
+    def plot(self, channel: str | None = None, **kwargs: Any) -> Any:
         """Time response and spectrum of a channel; see :func:`gearvib.plotting.plot_response`.
 
         Parameters
         ----------
-        channel : str
-            A name accepted by :meth:`channel` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...).
+        channel : str, optional
+            A name accepted by :meth:`channel` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...);
+            by default ``"dte"``, or ``"sensor"`` when only the accelerations were recorded.
         **kwargs
             Passed to :func:`~gearvib.plotting.plot_response` (``revolutions``, ``fmax``,
             ``harmonics``, ``axes``).

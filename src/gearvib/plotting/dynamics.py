@@ -18,7 +18,7 @@ __all__ = ["plot_response", "plot_model"]
 
 def plot_response(
     resp: Any,
-    channel: str = "dte",
+    channel: str | None = None,
     *,
     revolutions: float = 2.0,
     fmax: float | None = None,
@@ -31,8 +31,9 @@ def plot_response(
     ----------
     resp : Response
         The simulated response.
-    channel : str
-        A name accepted by :meth:`Response.channel` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...).
+    channel : str, optional
+        A name accepted by :meth:`Response.channel` (``"dte"``, ``"mesh_force"``, ``"acc_y_p"`` ...);
+        by default :attr:`Response.default_channel`.
     revolutions : float
         Pinion revolutions shown in the time panel (> 0).
     fmax : float, optional
@@ -57,6 +58,8 @@ def plot_response(
     if axes is None:
         axes = new_figure(8, 6).subplots(2, 1)
     ax_t, ax_f = axes_grid(axes, (2, 1)).ravel()
+    if channel is None:
+        channel = resp.default_channel
     x = resp.channel(channel)
     unit = resp.unit(channel)
     fr = resp.metadata.get("shaft_frequency", 1.0)
@@ -65,7 +68,8 @@ def plot_response(
     scale, prefix = (1e6, "µ") if unit == "m" else (1.0, "")
     ax_t.plot(resp.time[sel] * 1e3, x[sel] * scale, lw=0.8)
     ax_t.set_xlabel("time [ms]")
-    ax_t.set_ylabel(f"{channel} [{prefix}{unit}]")
+    name = resp.sensor if channel == "sensor" else channel  # the channel it reads
+    ax_t.set_ylabel(f"{name} [{prefix}{unit}]")
     ax_t.grid(alpha=0.3)
     f, a = resp.spectrum(channel)
     top = fmax if fmax is not None else (harmonics + 0.5) * fm
