@@ -166,7 +166,7 @@ def main() -> int:
         }
     one = _db_rate(replay_spec, 1, args.repeats)
     # the sustained scaling: a run long enough that the pool's start, its workers' cold first
-    # cases and the end (about 0.3 s together) do not decide the ratio; the short run's beside it
+    # cases and the end (about 0.2 s together) do not decide the ratio; the short run's beside it
     long_spec = _spec(
         [{"type": "healthy"}, crack],
         sampling={"method": "lhs", "samples": 100 if args.quick else 1000},
@@ -285,7 +285,7 @@ just after each pair.
 {pairs_text}
 
 1 -> 2 workers on the first row's {r["cases"]} cases (a run of about 2 s, of which the pool's
-start, its workers' cold first cases and the end take about 0.3 s; one worker runs the cases in
+start, its workers' cold first cases and the end take about 0.2 s; one worker runs the cases in
 the driver's own process and pays none of it): {sc["short_rate_1"]:.1f} -> {sc["short_rate_2"]:.1f},
 {sc["short_ratio"]:.2f}x.
 
