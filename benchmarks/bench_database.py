@@ -175,24 +175,24 @@ def main() -> int:
     # pairs of runs, 1 worker then 2, one after the other: the machine's load moves less within
     # a pair than over the whole benchmark; the median pair decides, the spread beside it
     pairs = []
-    for _ in range(2 if args.quick else args.pairs):
+    for _ in range(2 if args.quick else max(1, args.pairs)):
         cpu: list[float] = []
         r1 = _db_rate(long_spec, 1, 1, cpu)[0]
         r2 = _db_rate(long_spec, 2, 1, cpu)[0]
         # the cases' own CPU time moves with the machine (a busy host slows a core); the ratio
-        # scaled by its change is what the run's overheads leave of the second worker
+        # scaled by its change estimates what the run's overheads leave of the second worker
         pairs.append({"rate_1": r1, "rate_2": r2, "ratio": r2 / r1,
                       "case_cpu_ms_1": 1e3 * cpu[0], "case_cpu_ms_2": 1e3 * cpu[1],
                       "ratio_at_equal_case_cpu": r2 / r1 * cpu[1] / cpu[0],
                       "trivial_loop": machine_parallelism(WORKERS)})  # fmt: skip
     ratios = [q["ratio"] for q in pairs]
-    mid = pairs[ratios.index(statistics.median_low(ratios))]
+    mid = pairs[ratios.index(statistics.median_low(ratios))]  # a pair's rates give its ratio
     res["scaling"] = {
         "cases": len(long_spec),
         "pairs": pairs,
         "rate_1": mid["rate_1"],
         "rate_2": mid["rate_2"],
-        "ratio": statistics.median(ratios),
+        "ratio": mid["ratio"],
         "ratios": ratios,
         "short_rate_1": statistics.median(one),
         "short_rate_2": res["replayable"]["rate"],
@@ -275,10 +275,12 @@ threads than on one in this run (2.0 on an idle machine).
 | grade-6 errors on both gears (time-stepped: a 2.8 s hunting period) | {t["cases"]} | {spread(t["rates"])} | {t["baseline_simulate_batch_rate"]:.1f} | {t["speedup_vs_baseline"]:.1f}x | {pf(t["pass"])} (>= 40) |
 | 1 -> 2 workers, replayable cases (median of {len(sc["ratios"])} pairs of runs) | {sc["cases"]} | {sc["rate_1"]:.1f} -> {sc["rate_2"]:.1f} | | {ratios_text} | {pf(sc["pass"])} (>= 1.8x) |
 
-The pairs of runs, 1 worker then 2. A case's CPU time (its thread's, without the commit) moves
-with the shared machine's load; the ratio scaled by its change is what the run's own overheads
-(the pool, the driver, the commits) leave of the second worker. The trivial loop was measured
-just after each pair.
+The pairs of runs, 1 worker then 2 (the median is the lower middle pair). A case's CPU time
+(its thread's, without the commit) moves with the shared machine's load; the ratio scaled by
+its change estimates what the run's own overheads (the pool, the driver, the commits) leave of
+the second worker (an estimate: the CPU time also differs between the driver's process, where
+one worker runs the cases, and the forked workers). The trivial loop was measured just after
+each pair.
 
 | rate, 1 -> 2 workers | ratio | a case's CPU time [ms] | ratio at equal case CPU time | trivial loop |
 |---|---|---|---|---|

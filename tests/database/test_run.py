@@ -217,43 +217,113 @@ def _only_this_case_died(out, ref, case: int) -> None:
     np.testing.assert_array_equal(ok["signals"].values, good["signals"].values[ok["case"].values])
 
 
+@pytest.fixture
+def sixteen(small_tables, tmp_path):
+    """``small_spec`` four times (16 cases), and its database run on one process."""
+    small_tables["sampling"] = {"repeats": 4}
+    spec = gdb.parse_spec(small_tables, source="small")
+    assert len(spec) == 16
+    ref = tmp_path / "ref"
+    gdb.run(spec, ref, workers=1)
+    return spec, ref
+
+
+def _deadly(monkeypatch, log, kill: int, fail=()):
+    """Cases that log their start (from every process) to ``log``; case ``kill`` ends its
+    process and the cases ``fail`` raise. The forked workers inherit the patch."""
+    from gearvib.database import runner as run_module
+
+    real = getattr(run_module._simulate_case, "real", run_module._simulate_case)
+
+    def case_(spec_, spec_json, case):
+        with open(log, "a") as f:
+            f.write(f"{case.index}\n")
+        if case.index == kill:
+            os._exit(3)
+        if case.index in fail:
+            raise RuntimeError("transient")
+        return real(spec_, spec_json, case)
+
+    case_.real = real  # a second patch wraps the real one, not the first patch
+    monkeypatch.setattr(run_module, "_simulate_case", case_)
+
+
+def _started(log) -> list[int]:
+    return [int(v) for v in log.read_text().split()]
+
+
 def test_a_task_of_several_cases_whose_process_dies_keeps_those_it_committed(
-    small_tables, tmp_path, monkeypatch
+    sixteen, tmp_path, monkeypatch
 ):
     """A pool task runs several cases; when one kills its process, the cases the task had
     committed are kept (not run again), the rest of the task runs again one case at a time,
     and every case is reported once."""
     from gearvib.database import runner as run_module
 
-    small_tables["sampling"] = {"repeats": 4}
-    spec = gdb.parse_spec(small_tables, source="small")
-    assert len(spec) == 16
-    ref = tmp_path / "ref"
-    gdb.run(spec, ref, workers=1)
-    real = run_module._simulate_case
+    spec, ref = sixteen
     ran = []
-    log = tmp_path / "started.txt"  # each case a worker starts, from every process
-
-    def deadly(spec_, spec_json, case):
-        with open(log, "a") as f:
-            f.write(f"{case.index}\n")
-        if case.index == 5:
-            os._exit(3)
-        return real(spec_, spec_json, case)
-
+    log = tmp_path / "started.txt"
+    _deadly(monkeypatch, log, kill=5)
     # the first four tasks (two per worker) take a case each, the next three consecutive cases
     # (12 left for 2 workers): 4..6 is one task, whose process commits case 4 and dies in case 5
     monkeypatch.setattr(run_module, "TASK_SECONDS", 1e9)
     monkeypatch.setattr(run_module, "MAX_CASES_PER_TASK", 3)
-    monkeypatch.setattr(run_module, "_simulate_case", deadly)
     out = tmp_path / "deadly"
     summary = gdb.run(spec, out, workers=2, progress=lambda r: ran.append(r["labels"]["case"]))
     assert sorted(ran) == list(range(16))  # each case reported exactly once
-    started = [int(v) for v in log.read_text().split()]
+    started = _started(log)
     assert started.count(4) == 1  # committed before its task's process died: not run again
     assert started.count(5) == 2  # in its task, then alone
+    assert started.count(6) == 1  # not started in the task: run once, later
     assert summary["ran"] == 16 and summary["failed"] == 1
     _only_this_case_died(out, ref, 5)
+
+
+def test_a_retried_case_is_not_taken_for_its_old_failed_record(sixteen, tmp_path, monkeypatch):
+    """``retry_failed``: when the pool breaks, a failed case's record from before the run is
+    not its new commit; the case runs again and the one that kills its process is the failed
+    one."""
+    from gearvib.database import runner as run_module
+
+    spec, ref = sixteen
+    out = tmp_path / "retried"
+    _deadly(monkeypatch, tmp_path / "first.txt", kill=-1, fail=range(4, 16))
+    first = gdb.run(spec, out, workers=1)
+    assert first["failed"] == 12
+    log = tmp_path / "started.txt"
+    _deadly(monkeypatch, log, kill=9)
+    # the retried cases 4..15: four tasks of one case, then 8..9 (8 left for 2 workers): its
+    # process commits case 8 and dies in case 9, whose old failed record is still there
+    monkeypatch.setattr(run_module, "TASK_SECONDS", 1e9)
+    monkeypatch.setattr(run_module, "MAX_CASES_PER_TASK", 3)
+    ran = []
+    again = gdb.run(spec, out, workers=2, retry_failed=True,
+                    progress=lambda r: ran.append(r["labels"]["case"]))  # fmt: skip
+    assert sorted(ran) == list(range(4, 16)) and again["ran"] == 12
+    assert _started(log).count(8) == 1 and _started(log).count(9) == 2
+    assert again["failed"] == 1
+    _only_this_case_died(out, ref, 9)
+
+
+def test_a_pool_that_breaks_while_the_driver_is_busy_loses_no_case(sixteen, tmp_path, monkeypatch):
+    """A worker dies while the driver is in a slow progress callback: the next submit finds
+    the pool broken; the task it was submitting runs on the next pool."""
+    import time as time_
+
+    spec, ref = sixteen
+    _deadly(monkeypatch, tmp_path / "started.txt", kill=2)
+    ran = []
+
+    def slow(record):
+        if not ran:
+            time_.sleep(1.0)  # case 2 (submitted at the start) kills its process meanwhile
+        ran.append(record["labels"]["case"])
+
+    out = tmp_path / "busy"
+    summary = gdb.run(spec, out, workers=2, progress=slow)
+    assert sorted(ran) == list(range(16)) and summary["ran"] == 16
+    assert summary["failed"] == 1
+    _only_this_case_died(out, ref, 2)
 
 
 def test_gear_faults_missing_teeth_lhs_and_a_tacho(tmp_path):

@@ -9,6 +9,7 @@ full record's, whichever way the record is made (time-stepped, replayed, point s
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -204,7 +205,10 @@ def test_a_lean_responses_methods_default_to_the_sensor(stepped):
         lean = simulate(**dict(stepped, duration=0.05), outputs="acceleration")
         full = simulate(**dict(stepped, duration=0.05))
     assert lean.default_channel == "sensor" and full.default_channel == "dte"
-    assert lean.summary() == lean.summary("sensor")
+    default, sensor = lean.summary(), lean.summary("sensor")
+    assert math.isnan(default.pop("contact_loss_fraction"))
+    assert math.isnan(sensor.pop("contact_loss_fraction"))
+    assert default == sensor
     assert lean.summary()["channel"] == lean.sensor
     assert full.summary()["channel"] == "dte"
     f, a = lean.spectrum()

@@ -17,6 +17,7 @@ import functools
 import json
 import math
 import os
+import statistics
 import sys
 import time
 import traceback
@@ -406,12 +407,23 @@ def run_database(
         # took 70 ms)
         gc.freeze()
         try:
-            _run_local(spec_json, todo, out, finished, workers)
+            # the records of the failed cases being retried, as found: a pool that breaks
+            # must not take one of them for the case's new commit
+            stale = {}
+            for i in (i for i in todo if i in done):
+                st = (Path(out) / "cases" / f"{i:06d}.json").stat()
+                stale[i] = (st.st_ino, st.st_mtime_ns)
+            _run_local(spec_json, todo, out, finished, min(workers, len(todo)), stale)
         finally:
             gc.unfreeze()
     from .store import collect
 
     collect(out)
+    if summary["ran"] != len(todo):  # every case is reported once: a bug if not
+        raise RuntimeError(
+            f"{len(todo) - summary['ran']} of the {len(todo)} cases to run were neither run nor "
+            "recorded; run the same command again to run them"
+        )
     summary["wall_time"] = time.perf_counter() - t0
     summary["rate"] = summary["simulated_s"] / summary["wall_time"] if summary["ran"] else 0.0
     return summary
@@ -455,36 +467,45 @@ def run_cases(spec_json: str, indices: list[int], out: str) -> list[dict]:
     return [run_case(spec_json, i, out) for i in indices]
 
 
-def _read_record(out: str, index: int) -> dict | None:
-    """Case ``index``'s committed record, or None when it has none."""
+def _read_record(out: str, index: int, stale: dict) -> dict | None:
+    """Case ``index``'s record committed during this run, or None when it has none (a record
+    that was there before the run, a failed case's being retried, is ``stale``: its file's
+    inode and time as the run found them; a commit renames a new file into place)."""
+    path = Path(out) / "cases" / f"{index:06d}.json"
     try:
-        return json.loads((Path(out) / "cases" / f"{index:06d}.json").read_text())
+        st = path.stat()
+        if stale.get(index) == (st.st_ino, st.st_mtime_ns):
+            return None
+        return json.loads(path.read_text())
     except (OSError, ValueError):
         return None
 
 
-def _run_local(spec_json, todo, out, finished, workers) -> None:
+def _run_local(spec_json, todo, out, finished, workers, stale=None) -> None:
     """The cases on a pool of processes, a bounded window of tasks (each a few consecutive
     cases, :data:`TASK_SECONDS`) submitted at a time (the driver's memory stays flat). A case
     whose process dies (out of memory, a crash) breaks the pool: the cases its tasks held that
-    were committed are taken from the folder, the others are run again, one at a time, on a new
-    pool, and the one that breaks it alone is committed as failed."""
+    were committed are taken from the folder; the first of each task's others (where its process
+    may have died) becomes a suspect, run again alone on a new pool, and the rest run again as
+    before; a suspect that breaks the pool alone is committed as failed. ``stale``: the records
+    of ``todo`` cases that were there before the run (index -> inode and time)."""
     from collections import deque
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
+    stale = stale or {}
     queue = deque(todo)
     suspects: set[int] = set()
-    took: list[float] = []  # the finished cases' wall times (the last ones)
+    took: list[float] = []  # the last finished cases' wall times (of those that ran)
     while queue:
         pool = _pool(workers)
-        running: dict = {}
+        running: dict = {}  # future -> its cases, in the order submitted
         try:
             while queue or running:
                 alone = any(i in suspects for task in running.values() for i in task)
                 per = 1
                 if took:  # and fewer as the queue drains, so that the workers end together
-                    per = TASK_SECONDS / np.median(took)
+                    per = TASK_SECONDS / max(statistics.fmean(took), 1e-6)
                     per = int(min(MAX_CASES_PER_TASK, per, len(queue) / (2 * workers)))
                     per = max(per, 1)
                 while queue and not alone and len(running) < 2 * workers:
@@ -497,36 +518,45 @@ def _run_local(spec_json, todo, out, finished, workers) -> None:
                         task = []
                         while queue and len(task) < per and queue[0] not in suspects:
                             task.append(queue.popleft())
-                    running[pool.submit(run_cases, spec_json, task, out)] = task
+                    try:
+                        future = pool.submit(run_cases, spec_json, task, out)
+                    except BrokenProcessPool:
+                        queue.extendleft(reversed(task))  # not submitted: run it on the next pool
+                        raise
+                    running[future] = task
                 done, _ = wait(running, return_when=FIRST_COMPLETED)
                 for f in done:
                     records = f.result()  # a dead worker raises here, the cases still held
                     running.pop(f)
                     for record in records:
-                        if math.isfinite(record.get("wall_time", math.nan)):
+                        if record["status"] == "ok":
                             took.append(record["wall_time"])
                         finished(record)
                     del took[:-32]
         except BrokenProcessPool:
             pool.shutdown(wait=False, cancel_futures=True)
-            held = []
-            for i in sorted(i for task in running.values() for i in task):
-                record = _read_record(out, i)
-                if record is not None:  # committed before the pool broke
-                    record.pop("traceback", None)
-                    finished(record)
-                else:
-                    held.append(i)
-            if len(held) == 1 and held[0] in suspects:
-                finished(_lost(spec_json, held[0], out, "WorkerDied: its process ended (out "
-                                                       "of memory, or a crash)"))  # fmt: skip
+            first, rest = [], []
+            for task in running.values():
+                started = False  # a task runs its cases in order: after the first not
+                for i in task:  # committed, none had started
+                    record = _read_record(out, i, stale)
+                    if record is not None:  # committed before the pool broke
+                        record.pop("traceback", None)
+                        finished(record)
+                    else:
+                        (rest if started else first).append(i)
+                        started = True
+            if len(running) == 1 and first and first[0] in suspects and not rest:
+                finished(_lost(spec_json, first[0], out, "WorkerDied: its process ended (out "
+                                                         "of memory, or a crash)"))  # fmt: skip
             else:
-                suspects.update(held)
-                queue.extendleft(reversed(held))
+                suspects.update(first)
+                queue.extendleft(reversed(sorted(first + rest)))
             continue
         except BaseException:
-            # stopped (Ctrl-C) or failed: the tasks not started are dropped, those running
-            # finish (or stop with the same Ctrl-C); the cases committed stay
+            # stopped (Ctrl-C) or failed: the queued cases are dropped, the window's tasks
+            # (all of them already handed to the workers) finish, or stop with the same Ctrl-C;
+            # the cases committed stay
             pool.shutdown(wait=True, cancel_futures=True)
             raise
         pool.shutdown(wait=True)

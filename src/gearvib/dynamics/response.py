@@ -110,8 +110,9 @@ class Response:
 
     @property
     def default_channel(self) -> str:
-        """The channel that :meth:`summary`, :meth:`spectrum` and :meth:`plot` take unless
-        given one: ``dte``, or ``sensor`` when only the accelerations were recorded."""
+        """The channel that :meth:`summary`, :meth:`spectrum`, :meth:`dominant_frequencies`
+        and :meth:`plot` take unless given one: ``dte``, or ``sensor`` when only the
+        accelerations were recorded (:meth:`to_signal` then takes ``sensor`` alone)."""
         return "dte" if self.dte is not None else "sensor"
 
     def _default(self, channel: str | None) -> str:
