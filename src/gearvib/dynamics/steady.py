@@ -31,6 +31,10 @@ __all__ = ["StartPlan", "healthy_mesh_period", "steady_state", "plan_start", "ST
 
 #: The named starts of a simulation.
 START_CHOICES = ("periodic", "static")
+#: The longest settling [s of simulated time] a run plans by itself (``settle=None``): a model
+#: whose slowest mode decays more slowly than that to ``settle_tolerance`` (an undamped mode of
+#: a custom model) is refused, naming the decay, instead of integrating for hours.
+MAX_AUTO_SETTLE = 1000.0
 
 
 def healthy_mesh_period(model: DynamicModel, last: int | None = None) -> tuple[int, float]:
@@ -300,7 +304,21 @@ def plan_start(
         if settle is not None:
             extra = math.ceil(settle / t_period - 1e-9)
         elif needs:
-            decay = math.log(1.0 / settle_tolerance) / max(model.decay_rate(), 1e-12)
+            rate = model.decay_rate()
+            decay = math.log(1.0 / settle_tolerance) / max(rate, 1e-300)
+            if decay > MAX_AUTO_SETTLE:
+                why = (
+                    f"decays at {rate:.3g} 1/s and would settle in {decay:.3g} s"
+                    if rate > 0
+                    else f"does not decay ({rate:.3g} 1/s)"
+                )
+                raise ParameterError(
+                    "settle_tolerance",
+                    settle_tolerance,
+                    f"a decay the model reaches within {MAX_AUTO_SETTLE:g} s: its slowest mode "
+                    f"{why}; give settle (seconds), a larger settle_tolerance, or damping to "
+                    "that mode",
+                )
             extra = max(math.ceil(decay / t_period - 1e-9), 1 if start == "static" else 0)
             if start == "periodic" and not nonlinear and not aperiodic:
                 # the fault's response has one stiffness period to die out before recording
