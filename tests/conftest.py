@@ -43,6 +43,23 @@ def healthy(pair):
 
 
 @pytest.fixture(scope="session")
+def grounded(pair, healthy):
+    """The reference model with torsional springs to the ground on both shafts (50 and
+    200 N m/rad, undamped): a custom model with no rigid-body mode, whose slowest mode decays
+    at about 7e-5 1/s."""
+    import dataclasses
+
+    from gearvib.dynamics import build_model
+
+    base = build_model(pair, healthy)
+    k = base.stiffness.copy()
+    for dof, kt in (("theta_p", 50.0), ("theta_g", 200.0)):
+        i = base.dofs.index(dof)
+        k[i, i] += kt
+    return dataclasses.replace(base, stiffness=k, rigid_mode=None)
+
+
+@pytest.fixture(scope="session")
 def faults_from_golden():
     """Turn a golden file's fault descriptions, ``[{"type": "RootCrack", <fields>}, ...]`` (as
     ``tests/data/make_golden.py`` writes them), back into the fault objects."""

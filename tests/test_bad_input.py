@@ -611,21 +611,14 @@ def test_what_a_simulation_records_is_checked_and_named():
     assert "\n" not in message
 
 
-def test_a_model_that_would_settle_for_hours_is_refused_naming_its_decay(pair, healthy):
+def test_a_model_that_would_settle_for_hours_is_refused_naming_its_decay(grounded):
     """A custom model with torsional springs to the ground and no damping on that motion: its
     slowest mode decays at 7e-5 1/s, so an automatic settle to 1e-6 would integrate 1.9e5 s.
     The run is refused at once, naming the decay and what to give instead; that advice works."""
-    import dataclasses
-
-    from gearvib.dynamics import build_model, simulate_model
+    from gearvib.dynamics import simulate_model
     from gearvib.dynamics.steady import MAX_AUTO_SETTLE
 
-    base = build_model(pair, healthy)
-    k = base.stiffness.copy()
-    for dof, kt in (("theta_p", 50.0), ("theta_g", 200.0)):
-        i = base.dofs.index(dof)
-        k[i, i] += kt
-    model = dataclasses.replace(base, stiffness=k, rigid_mode=None)
+    model = grounded
     rate = model.decay_rate()
     assert 0 < rate and math.log(1e6) / rate > MAX_AUTO_SETTLE
     message = _error(lambda: simulate_model(model, duration=0.04, start="static"))

@@ -91,14 +91,9 @@ def test_step_maps_with_a_fault_on_the_gear(monkeypatch, pair):
     _assert_same(direct, maps)
 
 
-def test_step_maps_without_a_rigid_body_mode(monkeypatch, pair, healthy):
+def test_step_maps_without_a_rigid_body_mode(monkeypatch, grounded):
     """Torsional springs to the ground on both shafts: no rigid-body mode to correct."""
-    base = build_model(pair, healthy)
-    k = base.stiffness.copy()
-    for dof, kt in (("theta_p", 50.0), ("theta_g", 200.0)):
-        i = base.dofs.index(dof)
-        k[i, i] += kt
-    model = dataclasses.replace(base, stiffness=k, rigid_mode=None)
+    model = grounded
     monkeypatch.setattr(itg, "MAPS_BREAK_EVEN", 0)
     out = {}
     for use in (False, True):
