@@ -273,7 +273,33 @@ def _limit_this_process() -> None:
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(1)
+        _keep_freed_memory()
         _LIMITED["on"] = True
+
+
+#: What a worker's C allocator keeps of the memory it frees, and the size from which it maps a
+#: block of its own [bytes], where a fixed trim threshold was set (:func:`_keep_freed_memory`).
+MALLOC_KEEP = (64 * 2**20, 32 * 2**20)
+
+
+def _keep_freed_memory() -> None:
+    """Undo a fixed ``MALLOC_TRIM_THRESHOLD_`` in a worker (Dask's nanny starts its workers with
+    65536). glibc then turns off its dynamic mmap threshold, so every array above 128 KiB (a
+    signal of a second at 51.2 kHz is 400 KiB) is mapped anew and its pages faulted in again,
+    which measured 33-35 ms a case on a LocalCluster's worker against 17-18 ms without it. The
+    worker's glibc malloc is told to keep up to :data:`MALLOC_KEEP` instead; nothing changes
+    where the variable is not set, or off glibc."""
+    if "MALLOC_TRIM_THRESHOLD_" not in os.environ or not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):  # pragma: no cover - not glibc
+        return
+    m_trim_threshold, m_mmap_threshold = -1, -3
+    mallopt(m_trim_threshold, MALLOC_KEEP[0])
+    mallopt(m_mmap_threshold, MALLOC_KEEP[1])
 
 
 def _init_worker() -> None:
