@@ -45,3 +45,16 @@ def small_db(small_spec, tmp_path_factory):
     out = tmp_path_factory.mktemp("db") / "small"
     run(small_spec, out, workers=1)
     return out
+
+
+@pytest.fixture
+def sixteen(small_tables, tmp_path):
+    """``small_spec`` four times (16 cases), and its database run on one process."""
+    from gearvib.database import parse_spec, run
+
+    small_tables["sampling"] = {"repeats": 4}
+    spec = parse_spec(small_tables, source="small")
+    assert len(spec) == 16
+    ref = tmp_path / "ref"
+    run(spec, ref, workers=1)
+    return spec, ref

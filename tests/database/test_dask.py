@@ -66,3 +66,52 @@ def test_a_worker_started_with_a_fixed_trim_threshold_keeps_its_freed_arrays(tmp
     pages = 51200 * 8 // resource.getpagesize()  # each allocation's pages, faulted in anew
     assert before >= 0.9 * 50 * pages
     assert after <= before / 50
+
+
+def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
+    sixteen, tmp_path, monkeypatch
+):
+    """On a cluster a task runs a few cases too. A case that kills its worker (every time;
+    here Dask gives up on a task at once, and a task queued on the same worker fails with it)
+    is committed as failed with Dask's KilledWorker once it fails alone; the cases its task had
+    committed are kept, the others run again, and every case is reported once."""
+    import dask
+    from distributed import Client, LocalCluster, WorkerPlugin
+
+    from gearvib.database import runner as run_module
+
+    spec, ref = sixteen
+
+    class Deadly(WorkerPlugin):  # in every worker, those the nanny restarts too
+        def setup(self, worker):
+            from gearvib.database import runner
+
+            real = runner._simulate_case
+
+            def case_(spec_, spec_json, case):
+                if case.index == 5:
+                    os._exit(3)
+                return real(spec_, spec_json, case)
+
+            runner._simulate_case = case_
+
+    # four tasks of one case (two per worker thread), then 4..6: case 4 committed, 5 kills
+    monkeypatch.setattr(run_module, "TASK_SECONDS", 1e9)
+    monkeypatch.setattr(run_module, "MAX_CASES_PER_TASK", 3)
+    ran = []
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+            host="127.0.0.1",
+        ) as cluster, Client(cluster) as client:  # fmt: skip
+            client.register_plugin(Deadly())
+            out = tmp_path / "dask"
+            summary = gdb.run(spec, out, scheduler=cluster.scheduler_address,
+                              progress=lambda r: ran.append(r["labels"]["case"]))  # fmt: skip
+    assert sorted(ran) == list(range(16)) and summary["ran"] == 16
+    df = store._table(out)
+    assert summary["failed"] == 1
+    assert list(df.loc[df["status"] != "ok", "case"]) == [5]
+    assert df.loc[df["case"] == 5, "error"].iloc[0].startswith("KilledWorker")
+    ok, good = gdb.open(out), gdb.open(ref)
+    np.testing.assert_array_equal(ok["signals"].values, good["signals"].values[ok["case"].values])

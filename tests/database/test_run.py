@@ -217,17 +217,6 @@ def _only_this_case_died(out, ref, case: int) -> None:
     np.testing.assert_array_equal(ok["signals"].values, good["signals"].values[ok["case"].values])
 
 
-@pytest.fixture
-def sixteen(small_tables, tmp_path):
-    """``small_spec`` four times (16 cases), and its database run on one process."""
-    small_tables["sampling"] = {"repeats": 4}
-    spec = gdb.parse_spec(small_tables, source="small")
-    assert len(spec) == 16
-    ref = tmp_path / "ref"
-    gdb.run(spec, ref, workers=1)
-    return spec, ref
-
-
 def _deadly(monkeypatch, log, kill: int, fail=()):
     """Cases that log their start (from every process) to ``log``; case ``kill`` ends its
     process and the cases ``fail`` raise. The forked workers inherit the patch."""

@@ -403,10 +403,16 @@ def run_database(
         if progress is not None:
             progress(record)
 
+    # the records of the failed cases being retried, as found: a task that dies must not take
+    # one of them for the case's new commit
+    stale = {}
+    for i in (i for i in todo if i in done):
+        st = (Path(out) / "cases" / f"{i:06d}.json").stat()
+        stale[i] = (st.st_ino, st.st_mtime_ns)
     if todo and (scheduler or dask):
         client, cluster = _dask_client(scheduler, workers)
         try:
-            _run_dask(client, spec_json, todo, out, finished, workers)
+            _run_dask(client, spec_json, todo, out, finished, workers, stale)
         finally:
             client.close()
             if cluster is not None:
@@ -433,12 +439,6 @@ def run_database(
         # took 70 ms)
         gc.freeze()
         try:
-            # the records of the failed cases being retried, as found: a pool that breaks
-            # must not take one of them for the case's new commit
-            stale = {}
-            for i in (i for i in todo if i in done):
-                st = (Path(out) / "cases" / f"{i:06d}.json").stat()
-                stale[i] = (st.st_ino, st.st_mtime_ns)
             _run_local(spec_json, todo, out, finished, min(workers, len(todo)), stale)
         finally:
             gc.unfreeze()
@@ -493,6 +493,17 @@ def run_cases(spec_json: str, indices: list[int], out: str) -> list[dict]:
     return [run_case(spec_json, i, out) for i in indices]
 
 
+def _task_size(took: list[float], queued: int, workers: int) -> int:
+    """Cases in the next task: as many as take :data:`TASK_SECONDS` by the mean wall time
+    ``took`` of the last cases that ran (one while none has), at most
+    :data:`MAX_CASES_PER_TASK`, and fewer as the ``queued`` cases drain, so that the
+    ``workers`` end together."""
+    if not took:
+        return 1
+    per = TASK_SECONDS / max(statistics.fmean(took), 1e-6)
+    return max(1, int(min(MAX_CASES_PER_TASK, per, queued / (2 * workers))))
+
+
 def _read_record(out: str, index: int, stale: dict) -> dict | None:
     """Case ``index``'s record committed during this run, or None when it has none (a record
     that was there before the run, a failed case's being retried, is ``stale``: its file's
@@ -505,6 +516,22 @@ def _read_record(out: str, index: int, stale: dict) -> dict | None:
         return json.loads(path.read_text())
     except (OSError, ValueError):
         return None
+
+
+def _take_back(task: list[int], out: str, stale: dict, finished) -> list[int]:
+    """The cases of a task that died: those it committed are reported (``finished``); returns
+    the others, in order. A task runs its cases in order, so the first returned is the one it
+    died in (or, for a task whose process another case killed, where it stood) and the rest
+    had not started."""
+    rest = []
+    for i in task:
+        record = _read_record(out, i, stale)
+        if record is not None:
+            record.pop("traceback", None)
+            finished(record)
+        else:
+            rest.append(i)
+    return rest
 
 
 def _run_local(spec_json, todo, out, finished, workers, stale=None) -> None:
@@ -529,11 +556,7 @@ def _run_local(spec_json, todo, out, finished, workers, stale=None) -> None:
         try:
             while queue or running:
                 alone = any(i in suspects for task in running.values() for i in task)
-                per = 1
-                if took:  # and fewer as the queue drains, so that the workers end together
-                    per = TASK_SECONDS / max(statistics.fmean(took), 1e-6)
-                    per = int(min(MAX_CASES_PER_TASK, per, len(queue) / (2 * workers)))
-                    per = max(per, 1)
+                per = _task_size(took, len(queue), workers)
                 while queue and not alone and len(running) < 2 * workers:
                     if queue[0] in suspects:
                         if running:
@@ -563,15 +586,9 @@ def _run_local(spec_json, todo, out, finished, workers, stale=None) -> None:
             pool.shutdown(wait=False, cancel_futures=True)
             first, rest = [], []
             for task in running.values():
-                started = False  # a task runs its cases in order: after the first not
-                for i in task:  # committed, none had started
-                    record = _read_record(out, i, stale)
-                    if record is not None:  # committed before the pool broke
-                        record.pop("traceback", None)
-                        finished(record)
-                    else:
-                        (rest if started else first).append(i)
-                        started = True
+                left = _take_back(task, out, stale, finished)
+                first += left[:1]
+                rest += left[1:]
             if len(running) == 1 and first and first[0] in suspects and not rest:
                 finished(_lost(spec_json, first[0], out, "WorkerDied: its process ended (out "
                                                          "of memory, or a crash)"))  # fmt: skip
@@ -588,26 +605,70 @@ def _run_local(spec_json, todo, out, finished, workers, stale=None) -> None:
         pool.shutdown(wait=True)
 
 
-def _run_dask(client, spec_json, todo, out, finished, workers) -> None:
+def _cluster_workers(client, fallback: int) -> int:
+    """The worker threads the cluster has now (``fallback`` while it has none)."""
+    try:
+        return max(sum(client.nthreads().values()), 1)
+    except Exception:  # pragma: no cover - a scheduler that does not answer
+        return fallback
+
+
+def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> None:
+    """The cases as tasks of a Dask cluster, each a few consecutive cases
+    (:func:`run_cases`), two tasks per worker thread in flight (the cluster's threads, counted
+    again as it grows or shrinks). A task that fails as a whole (its worker died, after Dask's
+    own retries: KilledWorker) keeps the cases it committed; the first of the others becomes a
+    suspect, run again alone (no other task in flight: a worker that dies takes the tasks
+    queued on it along), and the rest run again as before; a suspect that fails alone is
+    committed as failed with the error."""
+    from collections import deque
+
     from distributed import as_completed
 
-    window = max(4 * workers, 8)
-    pending = iter(todo)
-    first = [i for _, i in zip(range(window), pending, strict=False)]
-    futures = client.map(run_case, [spec_json] * len(first), first, [out] * len(first), pure=False)
-    index = dict(zip((f.key for f in futures), first, strict=True))
-    seq = as_completed(futures)
-    for f in seq:
-        i = index.pop(f.key)
+    stale = stale or {}
+    queue = deque(todo)
+    suspects: set[int] = set()
+    took: list[float] = []
+    held: dict = {}  # future key -> its cases
+    threads = _cluster_workers(client, workers)
+    seq = as_completed()
+
+    def refill() -> None:
+        while queue and len(held) < 2 * threads:
+            if any(i in suspects for task in held.values() for i in task):
+                return  # a suspect runs alone
+            if queue[0] in suspects:
+                if held:
+                    return
+                task = [queue.popleft()]
+            else:
+                task, per = [], _task_size(took, len(queue), threads)
+                while queue and len(task) < per and queue[0] not in suspects:
+                    task.append(queue.popleft())
+            future = client.submit(run_cases, spec_json, task, out, pure=False)
+            held[future.key] = task
+            seq.add(future)
+
+    refill()
+    for count, f in enumerate(seq, 1):
+        task = held.pop(f.key)
         try:
-            record = f.result()
-        except Exception as exc:  # the task's worker died (KilledWorker), or the task could not run
-            line = str(exc).splitlines()[0] if str(exc) else ""
-            record = _lost(spec_json, i, out, f"{type(exc).__name__}: {line}")
-        finished(record)
+            records = f.result()
+        except Exception as exc:  # its worker died (KilledWorker), or the task could not run
+            records = []
+            rest = _take_back(task, out, stale, finished)
+            if rest and len(task) == 1 and rest[0] in suspects:
+                line = str(exc).splitlines()[0] if str(exc) else ""
+                records.append(_lost(spec_json, rest[0], out, f"{type(exc).__name__}: {line}"))
+            elif rest:
+                suspects.add(rest[0])
+                queue.extendleft(reversed(rest))
+        for record in records:
+            if record["status"] == "ok":
+                took.append(record["wall_time"])
+            finished(record)
+        del took[:-32]
         f.release()
-        nxt = next(pending, None)
-        if nxt is not None:
-            g = client.submit(run_case, spec_json, nxt, out, pure=False)
-            index[g.key] = nxt
-            seq.add(g)
+        if count % 50 == 0:
+            threads = _cluster_workers(client, threads)
+        refill()
