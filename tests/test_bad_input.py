@@ -624,5 +624,17 @@ def test_a_model_that_would_settle_for_hours_is_refused_naming_its_decay(grounde
     message = _error(lambda: simulate_model(model, duration=0.04, start="static"))
     assert message.startswith("settle_tolerance = 1e-06") and "\n" not in message
     assert f"{rate:.3g} 1/s" in message and "give settle" in message
+    # the tolerances it would reach within the limit: exp(-rate * limit) and above
+    assert f"[{math.exp(-rate * MAX_AUTO_SETTLE):.3g}, 1)" in message
     r = simulate_model(model, duration=0.04, start="static", settle=0.05)
     assert r.settling_time >= 0.05 and np.all(np.isfinite(r.acceleration))
+
+
+def test_a_mode_without_damping_is_refused_naming_the_damping_to_give():
+    """No support damping leaves a bearing mode undamped (its decay rate is 0): a cracked
+    pinion's run, which settles its fault's response, is refused at once."""
+    message = _error(
+        lambda: gv.simulate(duration=0.04, support_damping=0.0, faults=[gv.RootCrack(depth=1.5e-3)])
+    )
+    assert message.startswith("settle_tolerance = 1e-06") and "\n" not in message
+    assert "does not decay" in message and "support_damping" in message

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import platform
 import subprocess
 import sys
 
@@ -35,11 +36,12 @@ def test_a_dask_run_gives_the_local_dataset(small_db, small_spec, tmp_path):
     assert a.equals(b)
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc settings")
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's malloc settings")
 def test_a_worker_started_with_a_fixed_trim_threshold_keeps_its_freed_arrays(tmp_path):
     """Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which makes glibc map
     every array above 128 KiB anew: a second's signal (51200 values) then faults its pages in
-    on every allocation. The first case a worker runs gives it glibc's usual reuse back."""
+    on every allocation. The first case a Dask worker runs gives it glibc's usual reuse back
+    (here a process started with the variable that takes itself for a Dask worker)."""
     script = tmp_path / "faults.py"
     script.write_text(
         "import resource\n"
@@ -53,6 +55,7 @@ def test_a_worker_started_with_a_fixed_trim_threshold_keeps_its_freed_arrays(tmp
         "    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0\n"
         "faults()\n"
         "before = faults()\n"
+        "runner._in_dask_worker = lambda: True\n"
         "runner._limit_this_process()\n"
         "faults()\n"
         "print(before, faults())\n"
@@ -64,7 +67,8 @@ def test_a_worker_started_with_a_fixed_trim_threshold_keeps_its_freed_arrays(tmp
     import resource
 
     pages = 51200 * 8 // resource.getpagesize()  # each allocation's pages, faulted in anew
-    assert before >= 0.9 * 50 * pages
+    if before < 0.9 * 50 * pages:
+        pytest.skip(f"this malloc does not map each array anew ({before} page faults)")
     assert after <= before / 50
 
 
@@ -82,6 +86,8 @@ def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
 
     spec, ref = sixteen
 
+    log = tmp_path / "started.txt"  # each case a worker starts
+
     class Deadly(WorkerPlugin):  # in every worker, those the nanny restarts too
         def setup(self, worker):
             from gearvib.database import runner
@@ -89,6 +95,8 @@ def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
             real = runner._simulate_case
 
             def case_(spec_, spec_json, case):
+                with open(log, "a") as f:
+                    f.write(f"{case.index}\n")
                 if case.index == 5:
                     os._exit(3)
                 return real(spec_, spec_json, case)
@@ -109,6 +117,8 @@ def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
             summary = gdb.run(spec, out, scheduler=cluster.scheduler_address,
                               progress=lambda r: ran.append(r["labels"]["case"]))  # fmt: skip
     assert sorted(ran) == list(range(16)) and summary["ran"] == 16
+    started = [int(v) for v in log.read_text().split()]
+    assert started.count(4) == 1  # committed before its task's worker died: not run again
     df = store._table(out)
     assert summary["failed"] == 1
     assert list(df.loc[df["status"] != "ok", "case"]) == [5]

@@ -287,9 +287,18 @@ def _keep_freed_memory() -> None:
     65536). glibc then turns off its dynamic mmap threshold, so every array above 128 KiB (a
     signal of a second at 51.2 kHz is 400 KiB) is mapped anew and its pages faulted in again,
     which measured 33-35 ms a case on a LocalCluster's worker against 17-18 ms without it. The
-    worker's glibc malloc is told to keep up to :data:`MALLOC_KEEP` instead; nothing changes
-    where the variable is not set, or off glibc."""
-    if "MALLOC_TRIM_THRESHOLD_" not in os.environ or not sys.platform.startswith("linux"):
+    worker's glibc malloc is told to keep up to :data:`MALLOC_KEEP` instead (for the rest of
+    the worker's life: its other tasks too). Only in a Dask worker whose process started with
+    the variable (``/proc/self/environ``: what glibc read; a local pool's workers keep the
+    driver's settings, a value set on purpose for them included); nothing changes off glibc."""
+    if not sys.platform.startswith("linux") or not _in_dask_worker():
+        return
+    try:
+        with open("/proc/self/environ", "rb") as f:
+            started_with = b"\0MALLOC_TRIM_THRESHOLD_=" in b"\0" + f.read()
+    except OSError:  # pragma: no cover - no /proc
+        return
+    if not started_with:
         return
     import ctypes
 
@@ -616,14 +625,14 @@ def _cluster_workers(client, fallback: int) -> int:
 def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> None:
     """The cases as tasks of a Dask cluster, each a few consecutive cases
     (:func:`run_cases`), two tasks per worker thread in flight (the cluster's threads, counted
-    again as it grows or shrinks). A task that fails as a whole (its worker died, after Dask's
-    own retries: KilledWorker) keeps the cases it committed; the first of the others becomes a
+    again each second as it grows or shrinks). A task whose worker died (after Dask's own
+    retries: KilledWorker) keeps the cases it committed; the first of the others becomes a
     suspect, run again alone (no other task in flight: a worker that dies takes the tasks
     queued on it along), and the rest run again as before; a suspect that fails alone is
     committed as failed with the error."""
     from collections import deque
 
-    from distributed import as_completed
+    from distributed import KilledWorker, as_completed
 
     stale = stale or {}
     queue = deque(todo)
@@ -631,11 +640,12 @@ def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> No
     took: list[float] = []
     held: dict = {}  # future key -> its cases
     threads = _cluster_workers(client, workers)
-    seq = as_completed()
+    counted = time.monotonic()
+    seq = as_completed(loop=client.loop)
 
     def refill() -> None:
         while queue and len(held) < 2 * threads:
-            if any(i in suspects for task in held.values() for i in task):
+            if len(held) == 1 and next(iter(held.values()))[0] in suspects:
                 return  # a suspect runs alone
             if queue[0] in suspects:
                 if held:
@@ -650,12 +660,12 @@ def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> No
             seq.add(future)
 
     refill()
-    for count, f in enumerate(seq, 1):
+    for f in seq:
         task = held.pop(f.key)
         try:
             records = f.result()
-        except Exception as exc:  # its worker died (KilledWorker), or the task could not run
-            records = []
+        except KilledWorker as exc:  # its worker died, after Dask's own retries; any other
+            records = []  # error stops the run, as on the local pool
             rest = _take_back(task, out, stale, finished)
             if rest and len(task) == 1 and rest[0] in suspects:
                 line = str(exc).splitlines()[0] if str(exc) else ""
@@ -669,6 +679,6 @@ def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> No
             finished(record)
         del took[:-32]
         f.release()
-        if count % 50 == 0:
-            threads = _cluster_workers(client, threads)
+        if time.monotonic() - counted > 1.0:  # a cluster that grows, or shrinks
+            threads, counted = _cluster_workers(client, threads), time.monotonic()
         refill()

@@ -392,9 +392,9 @@ def simulate(
         what ``settle_tolerance`` needs; 0 with an explicit start).
     settle_tolerance : float
         Decay of the slowest mode required before recording, in (0, 1). A model that would
-        need more than :data:`~gearvib.dynamics.steady.MAX_AUTO_SETTLE` (1000 s) of settling
-        for it (an undamped mode of a custom model) is refused with an error naming its decay
-        rate; give ``settle`` then.
+        need more settling for it than :data:`~gearvib.dynamics.steady.MAX_AUTO_SETTLE`
+        (1e5 s; 1000 s with backlash), or whose slowest mode does not decay, is refused with
+        an error naming its decay rate; give ``settle`` then.
     antialias : bool, optional
         Record what an anti-aliased acquisition at ``fs`` would: each signal averaged with a
         triangle weight of half-width ``1 / (oversample fs)`` (the interval average taken

@@ -32,9 +32,14 @@ __all__ = ["StartPlan", "healthy_mesh_period", "steady_state", "plan_start", "ST
 #: The named starts of a simulation.
 START_CHOICES = ("periodic", "static")
 #: The longest settling [s of simulated time] a run plans by itself (``settle=None``): a model
-#: whose slowest mode decays more slowly than that to ``settle_tolerance`` (an undamped mode of
-#: a custom model) is refused, naming the decay, instead of integrating for hours.
-MAX_AUTO_SETTLE = 1000.0
+#: whose slowest mode decays more slowly than that to ``settle_tolerance`` (a mode left without
+#: damping) is refused, naming the decay, instead of integrating for hours. A linear model
+#: settles by its mesh periods' maps (1e4 s in about 1 s), so its limit is that of an explicit
+#: ``settle``; a model with backlash steps through every mesh period (about 12 simulated
+#: seconds a second), so its limit is :data:`MAX_AUTO_SETTLE_STEPPED`. A mode that does not
+#: decay at all is always refused.
+MAX_AUTO_SETTLE = 1e5
+MAX_AUTO_SETTLE_STEPPED = 1000.0
 
 
 def healthy_mesh_period(model: DynamicModel, last: int | None = None) -> tuple[int, float]:
@@ -229,6 +234,24 @@ class StartPlan:
     exact: bool = False
 
 
+def _refuse_settle(tolerance: float, rate: float, decay: float, limit: float) -> None:
+    """The one-line error of a model whose slowest mode would take more than ``limit`` seconds
+    to decay to ``tolerance`` (at ``rate`` [1/s]), with what lets it run."""
+    if rate > 0:
+        why = f"decays at {rate:.3g} 1/s and would settle in {decay:.3g} s"
+        low = f"{math.exp(-rate * limit):.3g}"
+        allowed = f"[{low}, 1) for this model to settle within {limit:g} s"
+    else:
+        why = "does not decay" if rate == 0 else f"grows ({-rate:.3g} 1/s)"
+        allowed = "none: no tolerance is reached"
+    raise ParameterError(
+        "settle_tolerance",
+        tolerance,
+        f"{allowed} (its slowest mode {why}); give settle in seconds, or damping to that mode "
+        "(support_damping, mesh_damping_ratio, or a damper of a custom model)",
+    )
+
+
 def plan_start(
     model: DynamicModel,
     schedule: Schedule,
@@ -306,19 +329,9 @@ def plan_start(
         elif needs:
             rate = model.decay_rate()
             decay = math.log(1.0 / settle_tolerance) / max(rate, 1e-300)
-            if decay > MAX_AUTO_SETTLE:
-                why = (
-                    f"decays at {rate:.3g} 1/s and would settle in {decay:.3g} s"
-                    if rate > 0
-                    else f"does not decay ({rate:.3g} 1/s)"
-                )
-                raise ParameterError(
-                    "settle_tolerance",
-                    settle_tolerance,
-                    f"a decay the model reaches within {MAX_AUTO_SETTLE:g} s: its slowest mode "
-                    f"{why}; give settle (seconds), a larger settle_tolerance, or damping to "
-                    "that mode",
-                )
+            limit = MAX_AUTO_SETTLE_STEPPED if nonlinear else MAX_AUTO_SETTLE
+            if decay > limit:
+                _refuse_settle(settle_tolerance, rate, decay, limit)
             extra = max(math.ceil(decay / t_period - 1e-9), 1 if start == "static" else 0)
             if start == "periodic" and not nonlinear and not aperiodic:
                 # the fault's response has one stiffness period to die out before recording
