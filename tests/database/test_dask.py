@@ -72,21 +72,12 @@ def test_a_worker_started_with_a_fixed_trim_threshold_keeps_its_freed_arrays(tmp
     assert after <= before / 50
 
 
-def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
-    sixteen, tmp_path, monkeypatch
-):
-    """On a cluster a task runs a few cases too. A case that kills its worker (every time;
-    here Dask gives up on a task at once, and a task queued on the same worker fails with it)
-    is committed as failed with Dask's KilledWorker once it fails alone; the cases its task had
-    committed are kept, the others run again, and every case is reported once."""
+def _run_on_a_deadly_cluster(spec, out, log, kill: int, **kw):
+    """``gdb.run`` on a LocalCluster of 2 workers whose case ``kill`` ends its process (Dask
+    gives up on a task at once); every case a worker starts is logged to ``log``. Returns the
+    summary and the cases reported, in order."""
     import dask
     from distributed import Client, LocalCluster, WorkerPlugin
-
-    from gearvib.database import runner as run_module
-
-    spec, ref = sixteen
-
-    log = tmp_path / "started.txt"  # each case a worker starts
 
     class Deadly(WorkerPlugin):  # in every worker, those the nanny restarts too
         def setup(self, worker):
@@ -97,15 +88,12 @@ def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
             def case_(spec_, spec_json, case):
                 with open(log, "a") as f:
                     f.write(f"{case.index}\n")
-                if case.index == 5:
+                if case.index == kill:
                     os._exit(3)
                 return real(spec_, spec_json, case)
 
             runner._simulate_case = case_
 
-    # four tasks of one case (two per worker thread), then 4..6: case 4 committed, 5 kills
-    monkeypatch.setattr(run_module, "TASK_SECONDS", 1e9)
-    monkeypatch.setattr(run_module, "MAX_CASES_PER_TASK", 3)
     ran = []
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         with LocalCluster(
@@ -113,15 +101,68 @@ def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
             host="127.0.0.1",
         ) as cluster, Client(cluster) as client:  # fmt: skip
             client.register_plugin(Deadly())
-            out = tmp_path / "dask"
             summary = gdb.run(spec, out, scheduler=cluster.scheduler_address,
-                              progress=lambda r: ran.append(r["labels"]["case"]))  # fmt: skip
+                              progress=lambda r: ran.append(r["labels"]["case"]), **kw)  # fmt: skip
+    return summary, ran
+
+
+def _only_this_case_was_killed(out, ref, case: int) -> None:
+    df = store._table(out)
+    assert list(df.loc[df["status"] != "ok", "case"]) == [case]
+    assert df.loc[df["case"] == case, "error"].iloc[0].startswith("KilledWorker")
+    ok, good = gdb.open(out), gdb.open(ref)
+    np.testing.assert_array_equal(ok["signals"].values, good["signals"].values[ok["case"].values])
+
+
+def test_a_case_that_kills_its_dask_worker_is_recorded_and_the_others_run(
+    sixteen, tmp_path, monkeypatch
+):
+    """On a cluster a task runs a few cases too. A case that kills its worker (every time;
+    here Dask gives up on a task at once, and a task queued on the same worker fails with it)
+    is committed as failed with Dask's KilledWorker once it fails alone; the cases its task had
+    committed are kept, the others run again, and every case is reported once."""
+    from gearvib.database import runner as run_module
+
+    spec, ref = sixteen
+    # four tasks of one case (two per worker thread), then 4..6: case 4 committed, 5 kills
+    monkeypatch.setattr(run_module, "TASK_SECONDS", 1e9)
+    monkeypatch.setattr(run_module, "MAX_CASES_PER_TASK", 3)
+    log, out = tmp_path / "started.txt", tmp_path / "dask"
+    summary, ran = _run_on_a_deadly_cluster(spec, out, log, kill=5)
     assert sorted(ran) == list(range(16)) and summary["ran"] == 16
     started = [int(v) for v in log.read_text().split()]
     assert started.count(4) == 1  # committed before its task's worker died: not run again
-    df = store._table(out)
     assert summary["failed"] == 1
-    assert list(df.loc[df["status"] != "ok", "case"]) == [5]
-    assert df.loc[df["case"] == 5, "error"].iloc[0].startswith("KilledWorker")
-    ok, good = gdb.open(out), gdb.open(ref)
-    np.testing.assert_array_equal(ok["signals"].values, good["signals"].values[ok["case"].values])
+    _only_this_case_was_killed(out, ref, 5)
+
+
+def test_a_retried_case_on_dask_is_not_taken_for_its_old_failed_record(
+    sixteen, tmp_path, monkeypatch
+):
+    """``retry_failed`` on a cluster: cases 4-15 failed before; in the retry case 9 kills its
+    worker in the task 8..9. Case 8's new commit is kept, and case 9's old record is not taken
+    for its result: it is committed as killed."""
+    from gearvib.database import runner as run_module
+
+    spec, ref = sixteen
+    out = tmp_path / "retried"
+    real = run_module._simulate_case
+
+    def transient(spec_, spec_json, case):
+        if case.index >= 4:
+            raise RuntimeError("transient")
+        return real(spec_, spec_json, case)
+
+    with monkeypatch.context() as m:
+        m.setattr(run_module, "_simulate_case", transient)
+        assert gdb.run(spec, out, workers=1)["failed"] == 12
+    # the retried cases 4..15: four tasks of one case, then 8..9 (8 left for 2 worker threads)
+    monkeypatch.setattr(run_module, "TASK_SECONDS", 1e9)
+    monkeypatch.setattr(run_module, "MAX_CASES_PER_TASK", 3)
+    log = tmp_path / "started.txt"
+    summary, ran = _run_on_a_deadly_cluster(spec, out, log, kill=9, retry_failed=True)
+    assert sorted(ran) == list(range(4, 16)) and summary["ran"] == 12
+    started = [int(v) for v in log.read_text().split()]
+    assert started.count(8) == 1 and started.count(9) >= 2  # in its task, then alone
+    assert summary["failed"] == 1
+    _only_this_case_was_killed(out, ref, 9)
