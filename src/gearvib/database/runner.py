@@ -29,7 +29,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_integer
 from .spec import DatabaseSpec, _simulation_overrides, parse_spec
-from .store import committed, create_store, write_case
+from .store import committed, create_store, record_path, write_case
 
 __all__ = ["run_database", "run_case", "run_cases", "RunSummary", "case_indicators"]
 
@@ -397,7 +397,7 @@ def run_database(
 
     def finished(record: dict) -> None:
         i = record["labels"]["case"]
-        if not (Path(out) / "cases" / f"{i:06d}.json").exists():
+        if not record_path(out, i).exists():
             raise ParameterError(
                 "--out",
                 out,
@@ -416,7 +416,7 @@ def run_database(
     # one of them for the case's new commit
     stale = {}
     for i in (i for i in todo if i in done):
-        st = (Path(out) / "cases" / f"{i:06d}.json").stat()
+        st = record_path(out, i).stat()
         stale[i] = (st.st_ino, st.st_mtime_ns)
     if todo and (scheduler or dask):
         client, cluster = _dask_client(scheduler, workers)
@@ -502,22 +502,34 @@ def run_cases(spec_json: str, indices: list[int], out: str) -> list[dict]:
     return [run_case(spec_json, i, out) for i in indices]
 
 
-def _task_size(took: list[float], queued: int, workers: int) -> int:
-    """Cases in the next task: as many as take :data:`TASK_SECONDS` by the mean wall time
-    ``took`` of the last cases that ran (one while none has), at most
-    :data:`MAX_CASES_PER_TASK`, and fewer as the ``queued`` cases drain, so that the
-    ``workers`` end together."""
-    if not took:
-        return 1
-    per = TASK_SECONDS / max(statistics.fmean(took), 1e-6)
-    return max(1, int(min(MAX_CASES_PER_TASK, per, queued / (2 * workers))))
+class _Pace:
+    """The wall times of the last 32 cases that ran (not those that failed before running),
+    and from them the size of the next task."""
+
+    def __init__(self) -> None:
+        from collections import deque
+
+        self.took: deque[float] = deque(maxlen=32)
+
+    def note(self, record: dict) -> None:
+        if record["status"] == "ok":
+            self.took.append(record["wall_time"])
+
+    def task_size(self, queued: int, workers: int) -> int:
+        """Cases in the next task: as many as take :data:`TASK_SECONDS` at the cases' mean
+        wall time (one while none has run), at most :data:`MAX_CASES_PER_TASK`, and fewer as
+        the ``queued`` cases drain, so that the ``workers`` end together."""
+        if not self.took:
+            return 1
+        per = TASK_SECONDS / max(statistics.fmean(self.took), 1e-6)
+        return max(1, int(min(MAX_CASES_PER_TASK, per, queued / (2 * workers))))
 
 
 def _read_record(out: str, index: int, stale: dict) -> dict | None:
     """Case ``index``'s record committed during this run, or None when it has none (a record
     that was there before the run, a failed case's being retried, is ``stale``: its file's
     inode and time as the run found them; a commit renames a new file into place)."""
-    path = Path(out) / "cases" / f"{index:06d}.json"
+    path = record_path(out, index)
     try:
         st = path.stat()
         if stale.get(index) == (st.st_ino, st.st_mtime_ns):
@@ -558,14 +570,14 @@ def _run_local(spec_json, todo, out, finished, workers, stale=None) -> None:
     stale = stale or {}
     queue = deque(todo)
     suspects: set[int] = set()
-    took: list[float] = []  # the last finished cases' wall times (of those that ran)
+    pace = _Pace()
     while queue:
         pool = _pool(workers)
         running: dict = {}  # future -> its cases, in the order submitted
         try:
             while queue or running:
                 alone = any(i in suspects for task in running.values() for i in task)
-                per = _task_size(took, len(queue), workers)
+                per = pace.task_size(len(queue), workers)
                 while queue and not alone and len(running) < 2 * workers:
                     if queue[0] in suspects:
                         if running:
@@ -587,10 +599,8 @@ def _run_local(spec_json, todo, out, finished, workers, stale=None) -> None:
                     records = f.result()  # a dead worker raises here, the cases still held
                     running.pop(f)
                     for record in records:
-                        if record["status"] == "ok":
-                            took.append(record["wall_time"])
+                        pace.note(record)
                         finished(record)
-                    del took[:-32]
         except BrokenProcessPool:
             pool.shutdown(wait=False, cancel_futures=True)
             first, rest = [], []
@@ -637,7 +647,7 @@ def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> No
     stale = stale or {}
     queue = deque(todo)
     suspects: set[int] = set()
-    took: list[float] = []
+    pace = _Pace()
     held: dict = {}  # future key -> its cases
     threads = _cluster_workers(client, workers)
     counted = time.monotonic()
@@ -652,7 +662,7 @@ def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> No
                     return
                 task = [queue.popleft()]
             else:
-                task, per = [], _task_size(took, len(queue), threads)
+                task, per = [], pace.task_size(len(queue), threads)
                 while queue and len(task) < per and queue[0] not in suspects:
                     task.append(queue.popleft())
             future = client.submit(run_cases, spec_json, task, out, pure=False)
@@ -674,10 +684,8 @@ def _run_dask(client, spec_json, todo, out, finished, workers, stale=None) -> No
                 suspects.add(rest[0])
                 queue.extendleft(reversed(rest))
         for record in records:
-            if record["status"] == "ok":
-                took.append(record["wall_time"])
+            pace.note(record)
             finished(record)
-        del took[:-32]
         f.release()
         if time.monotonic() - counted > 1.0:  # a cluster that grows, or shrinks
             threads, counted = _cluster_workers(client, threads), time.monotonic()

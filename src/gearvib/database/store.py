@@ -153,6 +153,11 @@ def create_store(out: str | os.PathLike, spec) -> dict:
     return manifest
 
 
+def record_path(out: str | os.PathLike, index: int) -> Path:
+    """Where case ``index``'s record is committed in the database folder ``out``."""
+    return Path(out) / CASES / f"{index:06d}.json"
+
+
 def write_case(
     out: str | os.PathLike, index: int, signals: np.ndarray | None, record: dict
 ) -> None:
@@ -183,7 +188,7 @@ def write_case(
             _atomic_write(chunk, data.astype("<f4", copy=False).tobytes())
         else:  # a store of another layout (an earlier, compressed one)
             array[index] = data
-    _atomic_write(folder / CASES / f"{index:06d}.json", json.dumps(record, default=_json).encode())
+    _atomic_write(record_path(folder, index), json.dumps(record, default=_json).encode())
 
 
 def _raw_chunks(array) -> bool:
